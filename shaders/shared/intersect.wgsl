@@ -1,0 +1,144 @@
+// Ray-primitive intersection: slabs, triangles, and the analytic primitives in their
+// canonical object space (the report's chapter 3). Twin: src/cpu/intersect.rs.
+
+// Larger than any distance in a scene.
+const T_INF: f32 = 3.0e38;
+const NO_HIT: u32 = 0xffffffffu;
+// Parts of an analytic primitive (`Hit::part`).
+const PART_SURFACE: u32 = 0u;
+const PART_CAP_BASE: u32 = 1u;
+const PART_CAP_TOP: u32 = 2u;
+
+// The nearest intersection found so far. Triangles: `prim` is the triangle and (u, v)
+// its barycentrics b1, b2. Analytic primitives: `prim` is NO_HIT and `part` says which
+// surface of the primitive was hit.
+struct Hit {
+    t: f32,
+    u: f32,
+    v: f32,
+    object: u32,
+    prim: u32,
+    part: u32,
+}
+
+fn no_hit(t_max: f32) -> Hit {
+    return Hit(t_max, 0.0, 0.0, NO_HIT, NO_HIT, 0u);
+}
+
+// 1 / d with zero components replaced by a tiny positive number, so that slabs never
+// produce NaN.
+fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
+    return 1.0 / select(vec3<f32>(1e-30), d, abs(d) > vec3<f32>(1e-30));
+}
+
+// Where the ray enters the box within [0, t_max], or T_INF when it misses.
+fn box_entry(aabb_min: vec3<f32>, aabb_max: vec3<f32>, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32) -> f32 {
+    let t0 = (aabb_min - o) * inv_d;
+    let t1 = (aabb_max - o) * inv_d;
+    let near = min(t0, t1);
+    let far = max(t0, t1);
+    let t_enter = max(max(near.x, near.y), max(near.z, 0.0));
+    let t_exit = min(min(far.x, far.y), min(far.z, t_max));
+    return select(T_INF, t_enter, t_enter <= t_exit);
+}
+
+// Möller–Trumbore. Returns (t, b1, b2) with t = T_INF on a miss; hits need 0 < t < t_max.
+fn intersect_triangle(tri: Triangle, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec3<f32> {
+    let p = cross(d, tri.e2);
+    let det = dot(tri.e1, p);
+    let inv_det = 1.0 / det;
+    let s = o - tri.v0;
+    let b1 = dot(s, p) * inv_det;
+    let q = cross(s, tri.e1);
+    let b2 = dot(d, q) * inv_det;
+    let t = dot(tri.e2, q) * inv_det;
+    let hit = det != 0.0 && b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 && t > 0.0 && t < t_max;
+    return vec3<f32>(select(T_INF, t, hit), b1, b2);
+}
+
+// The two roots of a t^2 + 2 b t + c = 0 (t0 <= t1), or T_INF twice when there are none.
+fn quadratic_roots(a: f32, b: f32, c: f32) -> vec2<f32> {
+    let disc = b * b - a * c;
+    if disc < 0.0 || a == 0.0 {
+        return vec2<f32>(T_INF, T_INF);
+    }
+    let s = sqrt(disc);
+    return vec2<f32>((-b - s) / a, (-b + s) / a);
+}
+
+// Every crossing of an analytic primitive's surfaces, in object space: up to four
+// candidate (t, part) pairs; a candidate is T_INF when it does not exist.
+struct Crossings {
+    t: vec4<f32>,
+    part: vec4<u32>,
+}
+
+fn analytic_crossings(kind: u32, flags: u32, o: vec3<f32>, d: vec3<f32>) -> Crossings {
+    var c = Crossings(vec4<f32>(T_INF), vec4<u32>(PART_SURFACE));
+    switch kind {
+        case OBJECT_SPHERE: {
+            let r = quadratic_roots(dot(d, d), dot(o, d), dot(o, o) - 1.0);
+            c.t = vec4<f32>(r.x, r.y, T_INF, T_INF);
+        }
+        case OBJECT_CYLINDER: {
+            let r = quadratic_roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - 1.0);
+            let z0 = o.z + r.x * d.z;
+            let z1 = o.z + r.y * d.z;
+            c.t.x = select(T_INF, r.x, z0 >= 0.0 && z0 <= 1.0);
+            c.t.y = select(T_INF, r.y, z1 >= 0.0 && z1 <= 1.0);
+            if (flags & OBJECT_FLAG_CAPS) != 0u && d.z != 0.0 {
+                let tb = -o.z / d.z;
+                let tt = (1.0 - o.z) / d.z;
+                let pb = o.xy + tb * d.xy;
+                let pt = o.xy + tt * d.xy;
+                c.t.z = select(T_INF, tb, dot(pb, pb) <= 1.0);
+                c.t.w = select(T_INF, tt, dot(pt, pt) <= 1.0);
+                c.part = vec4<u32>(PART_SURFACE, PART_SURFACE, PART_CAP_BASE, PART_CAP_TOP);
+            }
+        }
+        case OBJECT_QUAD: {
+            if d.z != 0.0 {
+                let t = -o.z / d.z;
+                let p = o.xy + t * d.xy;
+                c.t.x = select(T_INF, t, p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0);
+            }
+        }
+        case OBJECT_PLANE: {
+            if d.z != 0.0 {
+                c.t.x = -o.z / d.z;
+            }
+        }
+        default: {}
+    }
+    return c;
+}
+
+// The object-space image of a world point and vector under `Object::world_to_object`.
+fn to_object_point(obj: Object, p: vec3<f32>) -> vec3<f32> {
+    let h = vec4<f32>(p, 1.0);
+    return vec3<f32>(dot(obj.world_to_object[0], h), dot(obj.world_to_object[1], h), dot(obj.world_to_object[2], h));
+}
+
+fn to_object_vector(obj: Object, v: vec3<f32>) -> vec3<f32> {
+    let h = vec4<f32>(v, 0.0);
+    return vec3<f32>(dot(obj.world_to_object[0], h), dot(obj.world_to_object[1], h), dot(obj.world_to_object[2], h));
+}
+
+// An object-space normal in world space: the transpose of world_to_object's linear part
+// (the inverse transpose of object_to_world). Not normalised.
+fn to_world_normal(obj: Object, n: vec3<f32>) -> vec3<f32> {
+    return n.x * obj.world_to_object[0].xyz + n.y * obj.world_to_object[1].xyz + n.z * obj.world_to_object[2].xyz;
+}
+
+// An object-space tangent vector in world space (object_to_world's linear part, the
+// inverse of world_to_object's, by cofactors).
+fn to_world_vector(obj: Object, v: vec3<f32>) -> vec3<f32> {
+    let r0 = obj.world_to_object[0].xyz;
+    let r1 = obj.world_to_object[1].xyz;
+    let r2 = obj.world_to_object[2].xyz;
+    let c0 = cross(r1, r2);
+    let c1 = cross(r2, r0);
+    let c2 = cross(r0, r1);
+    let det = dot(r0, c0);
+    return (v.x * c0 + v.y * c1 + v.z * c2) / det;
+}

@@ -1,0 +1,236 @@
+// Shading: the surface at a hit, textures and bump maps, and the Phong model with hard
+// shadows (the report's chapters 4 and 9.2). Twin: src/cpu/shade.rs.
+
+const PI: f32 = 3.14159265358979;
+// Secondary and shadow rays start this far (relative to the hit's magnitude) off the surface.
+const RAY_OFFSET: f32 = 1e-4;
+
+// Rays traced by this invocation, for the counters.
+var<private> shadow_rays: u32;
+var<private> secondary_rays: u32;
+
+// What shading needs to know about a hit, in world space.
+struct Surface {
+    position: vec3<f32>,
+    // Shading normal (interpolated, bump-mapped), facing the incoming ray.
+    normal: vec3<f32>,
+    // Geometric normal, facing the incoming ray.
+    geo_normal: vec3<f32>,
+    uv: vec2<f32>,
+    // Whether the ray arrived on the outward side (the side the geometric normal of the
+    // primitive's winding or its outside points to).
+    front: bool,
+    material: u32,
+}
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    let low = c / 12.92;
+    let high = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
+    return select(high, low, c <= vec3<f32>(0.04045));
+}
+
+// One texel, with repeat wrapping, decoded to linear.
+fn texel(info: TextureInfo, x: i32, y: i32) -> vec4<f32> {
+    let w = i32(info.width);
+    let h = i32(info.height);
+    let xi = ((x % w) + w) % w;
+    let yi = ((y % h) + h) % h;
+    let c = unpack4x8unorm(texels[info.offset + u32(yi * w + xi)]);
+    if (info.flags & TEXTURE_SRGB) != 0u {
+        return vec4<f32>(srgb_to_linear(c.rgb), c.a);
+    }
+    return c;
+}
+
+// Bilinear lookup at texture coordinate uv (v up: v = 1 is the image's top row).
+fn sample_texture(index: u32, uv: vec2<f32>) -> vec4<f32> {
+    let info = textures[index];
+    let x = fract(uv.x) * f32(info.width) - 0.5;
+    let y = fract(1.0 - uv.y) * f32(info.height) - 0.5;
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let fx = x - x0;
+    let fy = y - y0;
+    let xi = i32(x0);
+    let yi = i32(y0);
+    let top = mix(texel(info, xi, yi), texel(info, xi + 1, yi), fx);
+    let bottom = mix(texel(info, xi, yi + 1), texel(info, xi + 1, yi + 1), fx);
+    return mix(top, bottom, fy);
+}
+
+// The canonical object-space surface of an analytic primitive at a point: its outward
+// normal (xyz) and texture coordinate, and the derivatives of the point by u and v.
+struct AnalyticFrame {
+    normal: vec3<f32>,
+    uv: vec2<f32>,
+    dpdu: vec3<f32>,
+    dpdv: vec3<f32>,
+}
+
+fn analytic_frame(kind: u32, part: u32, p: vec3<f32>) -> AnalyticFrame {
+    var f = AnalyticFrame(vec3<f32>(0.0, 0.0, 1.0), p.xy, vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0));
+    switch kind {
+        case OBJECT_SPHERE: {
+            // Latitude and longitude: v = 1 at the north pole (+y), u = 0.5 facing +z.
+            let q = normalize(p);
+            let lat = asin(clamp(q.y, -1.0, 1.0));
+            let lon = atan2(q.x, q.z);
+            f.normal = q;
+            f.uv = vec2<f32>(0.5 + lon / (2.0 * PI), 0.5 + lat / PI);
+            f.dpdu = 2.0 * PI * vec3<f32>(q.z, 0.0, -q.x);
+            f.dpdv = PI * vec3<f32>(-q.y * sin(lon), cos(lat), -q.y * cos(lon));
+        }
+        case OBJECT_CYLINDER: {
+            if part == PART_SURFACE {
+                f.normal = vec3<f32>(p.x, p.y, 0.0);
+                f.uv = vec2<f32>(0.5 + atan2(p.y, p.x) / (2.0 * PI), p.z);
+                f.dpdu = 2.0 * PI * vec3<f32>(-p.y, p.x, 0.0);
+                f.dpdv = vec3<f32>(0.0, 0.0, 1.0);
+            } else {
+                let sign = select(-1.0, 1.0, part == PART_CAP_TOP);
+                f.normal = vec3<f32>(0.0, 0.0, sign);
+                f.uv = 0.5 * p.xy + 0.5;
+                f.dpdu = vec3<f32>(2.0, 0.0, 0.0);
+                f.dpdv = vec3<f32>(0.0, 2.0, 0.0);
+            }
+        }
+        default: {}
+    }
+    return f;
+}
+
+// Tilt the normal n by the height map's gradient along the tangent frame (dpdu, dpdv).
+fn bump_normal(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, mat: Material) -> vec3<f32> {
+    let info = textures[mat.bump];
+    let du = vec2<f32>(1.0 / f32(info.width), 0.0);
+    let dv = vec2<f32>(0.0, 1.0 / f32(info.height));
+    // Height differences per texel (central differences).
+    let hu = 0.5 * (sample_texture(mat.bump, uv + du).r - sample_texture(mat.bump, uv - du).r);
+    let hv = 0.5 * (sample_texture(mat.bump, uv + dv).r - sample_texture(mat.bump, uv - dv).r);
+    let t = dpdu - n * dot(n, dpdu);
+    let b = dpdv - n * dot(n, dpdv);
+    if dot(t, t) == 0.0 || dot(b, b) == 0.0 {
+        return n;
+    }
+    return normalize(n - mat.bump_strength * (hu * normalize(t) + hv * normalize(b)));
+}
+
+// The surface at a hit: position, facing normals, texture coordinate and material.
+fn surface_at(ray: Ray, hit: Hit) -> Surface {
+    let obj = objects[hit.object];
+    var s: Surface;
+    s.position = ray.origin + hit.t * ray.dir;
+    var n_obj: vec3<f32>;
+    var ns_obj: vec3<f32>;
+    var dpdu = vec3<f32>(0.0);
+    var dpdv = vec3<f32>(0.0);
+    if hit.prim != NO_HIT {
+        let tri = triangles[hit.prim];
+        let sh = shading[hit.prim];
+        n_obj = cross(tri.e1, tri.e2);
+        ns_obj = n_obj;
+        let w = 1.0 - hit.u - hit.v;
+        var uv0 = vec2<f32>(0.0, 0.0);
+        var uv1 = vec2<f32>(1.0, 0.0);
+        var uv2 = vec2<f32>(0.0, 1.0);
+        if sh.vertex0 != NO_VERTEX {
+            let a = vertices[sh.vertex0];
+            let b = vertices[sh.vertex1];
+            let c = vertices[sh.vertex2];
+            let n = w * a.normal + hit.u * b.normal + hit.v * c.normal;
+            if dot(n, n) > 0.0 {
+                ns_obj = n;
+            }
+            uv0 = vec2<f32>(a.u, a.v);
+            uv1 = vec2<f32>(b.u, b.v);
+            uv2 = vec2<f32>(c.u, c.v);
+        }
+        s.uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
+        let duv1 = uv1 - uv0;
+        let duv2 = uv2 - uv0;
+        let det = duv1.x * duv2.y - duv1.y * duv2.x;
+        if det != 0.0 {
+            dpdu = (duv2.y * tri.e1 - duv1.y * tri.e2) / det;
+            dpdv = (duv1.x * tri.e2 - duv2.x * tri.e1) / det;
+        }
+        s.material = select(tri.material, obj.material, obj.material != NO_MATERIAL);
+    } else {
+        let p = to_object_point(obj, ray.origin) + hit.t * to_object_vector(obj, ray.dir);
+        let f = analytic_frame(obj.kind, hit.part, p);
+        n_obj = f.normal;
+        ns_obj = f.normal;
+        s.uv = f.uv;
+        dpdu = f.dpdu;
+        dpdv = f.dpdv;
+        s.material = obj.material;
+    }
+    let mat = materials[s.material];
+    let ng = normalize(to_world_normal(obj, n_obj));
+    var ns = normalize(to_world_normal(obj, ns_obj));
+    if mat.bump != NO_TEXTURE {
+        let scale = mat.uv_scale;
+        ns = bump_normal(ns, s.uv * scale, to_world_vector(obj, dpdu) / scale.x, to_world_vector(obj, dpdv) / scale.y, mat);
+    }
+    s.front = dot(ng, ray.dir) < 0.0;
+    let facing = select(-1.0, 1.0, s.front);
+    s.geo_normal = facing * ng;
+    s.normal = facing * ns;
+    return s;
+}
+
+// A ray origin just off the surface at p, on the side n points to.
+fn offset_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let a = abs(p);
+    return p + n * (RAY_OFFSET * max(1.0, max(a.x, max(a.y, a.z))));
+}
+
+// The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
+fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
+    var ambient = mat.ambient;
+    var diffuse = mat.diffuse;
+    if mat.texture != NO_TEXTURE {
+        let c = sample_texture(mat.texture, s.uv * mat.uv_scale).rgb;
+        ambient *= c;
+        diffuse *= c;
+    }
+    var color = ambient * params.ambient;
+    let origin = offset_origin(s.position, s.geo_normal);
+    for (var i = 0u; i < params.light_count; i++) {
+        let light = lights[i];
+        var l: vec3<f32>;
+        var shadow_dir: vec3<f32>;
+        var t_max: f32;
+        var intensity = light.color;
+        if light.kind == LIGHT_POINT {
+            let to_light = light.position - s.position;
+            l = normalize(to_light);
+            // Unit t reaches the light exactly.
+            shadow_dir = light.position - origin;
+            t_max = 1.0;
+            if light.falloff == FALLOFF_INVERSE_SQUARE {
+                intensity /= dot(to_light, to_light);
+            }
+        } else {
+            l = -light.position;
+            shadow_dir = l;
+            t_max = T_INF;
+        }
+        let n_dot_l = dot(s.normal, l);
+        if n_dot_l <= 0.0 {
+            continue;
+        }
+        shadow_rays += 1u;
+        let transmittance = traverse(origin, shadow_dir, t_max, true).transmittance;
+        if transmittance == 0.0 {
+            continue;
+        }
+        let r = 2.0 * n_dot_l * s.normal - l;
+        let r_dot_v = -dot(r, dir);
+        var specular = vec3<f32>(0.0);
+        if r_dot_v > 0.0 {
+            specular = mat.specular * pow(r_dot_v, mat.shininess);
+        }
+        color += transmittance * intensity * (diffuse * n_dot_l + specular);
+    }
+    return color;
+}

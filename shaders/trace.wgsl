@@ -1,0 +1,116 @@
+// The trace stage: for every pixel of a tile's trace window and every sample of the
+// batch, generate the camera ray, walk the ray tree (reflection and refraction, bounded
+// by max_depth) iteratively with a stack of weighted rays, and write the sample.
+// Twin: src/cpu/trace.rs. Shared modules are prepended by src/gpu/shaders.rs.
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> tile: Tile;
+@group(0) @binding(2) var<storage, read> nodes: array<BvhNode>;
+@group(0) @binding(3) var<storage, read> triangles: array<Triangle>;
+@group(0) @binding(4) var<storage, read> shading: array<TriangleShading>;
+@group(0) @binding(5) var<storage, read> vertices: array<Vertex>;
+@group(0) @binding(6) var<storage, read> objects: array<Object>;
+@group(0) @binding(7) var<storage, read> materials: array<Material>;
+@group(0) @binding(8) var<storage, read> lights: array<Light>;
+@group(0) @binding(9) var<storage, read> textures: array<TextureInfo>;
+@group(0) @binding(10) var<storage, read> texels: array<u32>;
+@group(0) @binding(11) var<storage, read_write> samples: array<Sample>;
+// Rays traced: primary, shadow, secondary.
+@group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 4>;
+
+// Deep enough for the ray tree of the largest max_depth (src/scene: MAX_DEPTH = 16).
+const TASK_STACK_SIZE: u32 = 18u;
+
+// A ray of the ray tree still to be traced, with the weight of its contribution.
+struct RayTask {
+    origin: vec3<f32>,
+    depth: u32,
+    dir: vec3<f32>,
+    weight: vec3<f32>,
+}
+
+// Snell refraction of unit `dir` at unit normal `n` (facing `dir`'s origin) with
+// eta = n_from / n_to; zero on total internal reflection.
+fn refract_dir(dir: vec3<f32>, n: vec3<f32>, eta: f32) -> vec3<f32> {
+    let cos_i = -dot(dir, n);
+    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+    if k < 0.0 {
+        return vec3<f32>(0.0);
+    }
+    return eta * dir + (eta * cos_i - sqrt(k)) * n;
+}
+
+fn reflect_dir(dir: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return dir - 2.0 * dot(dir, n) * n;
+}
+
+// The radiance along a camera ray:
+// colour = (1 - reflect - transparency) * local + reflect * trace(reflected)
+//          + transparency * trace(refracted), to depth max_depth.
+fn trace_radiance(primary: Ray) -> vec3<f32> {
+    var tasks: array<RayTask, TASK_STACK_SIZE>;
+    tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0));
+    var count = 1u;
+    var color = vec3<f32>(0.0);
+    loop {
+        if count == 0u {
+            break;
+        }
+        count -= 1u;
+        let task = tasks[count];
+        let ray = Ray(task.origin, task.dir);
+        let hit = traverse(ray.origin, ray.dir, T_INF, false).hit;
+        if hit.object == NO_HIT {
+            color += task.weight * params.background;
+            continue;
+        }
+        let s = surface_at(ray, hit);
+        let mat = materials[s.material];
+        let local_weight = 1.0 - mat.reflectivity - mat.transparency;
+        if local_weight > 0.0 {
+            color += task.weight * local_weight * shade_local(s, ray.dir, mat);
+        }
+        if task.depth >= params.max_depth {
+            continue;
+        }
+        var reflect_weight = mat.reflectivity;
+        if mat.transparency > 0.0 {
+            let eta = select(mat.ior, 1.0 / mat.ior, s.front);
+            let refracted = refract_dir(ray.dir, s.normal, eta);
+            if all(refracted == vec3<f32>(0.0)) {
+                // Total internal reflection: the refracted share is reflected.
+                reflect_weight += mat.transparency;
+            } else {
+                tasks[count] = RayTask(offset_origin(s.position, -s.geo_normal), task.depth + 1u, normalize(refracted), task.weight * mat.transparency);
+                count += 1u;
+                secondary_rays += 1u;
+            }
+        }
+        if reflect_weight > 0.0 {
+            tasks[count] = RayTask(offset_origin(s.position, s.geo_normal), task.depth + 1u, reflect_dir(ray.dir, s.normal), task.weight * reflect_weight);
+            count += 1u;
+            secondary_rays += 1u;
+        }
+    }
+    return color;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= tile.trace_size.x || id.y >= tile.trace_size.y {
+        return;
+    }
+    let px = tile.trace_origin.x + id.x;
+    let py = tile.trace_origin.y + id.y;
+    let base = (id.y * tile.trace_size.x + id.x) * tile.sample_count;
+    for (var s = 0u; s < tile.sample_count; s++) {
+        let offset = sample_offset(px, py, tile.sample_first + s);
+        let x = f32(px) + offset.x;
+        let y = f32(py) + offset.y;
+        let radiance = trace_radiance(camera_ray(x, y));
+        samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
+    }
+    atomicAdd(&counters[0], tile.sample_count);
+    atomicAdd(&counters[1], shadow_rays);
+    atomicAdd(&counters[2], secondary_rays);
+}

@@ -1,0 +1,377 @@
+//! The scene as flat buffers: a two-level BVH (one bottom-level BVH per mesh, a
+//! top-level BVH over mesh instances and analytic primitives) plus triangle, object,
+//! material, light and texture buffers. Both backends trace these same buffers.
+
+use crate::bvh::{self, Aabb, BuildOptions, Bvh};
+use crate::error::Result;
+use crate::scene::{self, Light as SceneLight, Mesh, Scene, Shape};
+use crate::types::*;
+use glam::{Mat4, Vec3};
+use std::time::Instant;
+
+/// Build settings of the two levels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccelOptions {
+    /// Bottom-level (triangle) BVHs.
+    pub blas: BuildOptions,
+    /// The top-level BVH over objects.
+    pub tlas: BuildOptions,
+}
+
+impl Default for AccelOptions {
+    fn default() -> Self {
+        Self {
+            blas: BuildOptions::default(),
+            tlas: BuildOptions {
+                max_leaf_size: 1,
+                max_depth: 24,
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// Numbers about a build, for `strahl bench` and the logs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BuildStats {
+    /// Wall time of all BVH builds, in seconds.
+    pub build_seconds: f64,
+    /// Triangles stored (instanced meshes once).
+    pub triangles: usize,
+    /// Nodes of all BVHs.
+    pub nodes: usize,
+    /// Nodes of the top-level BVH.
+    pub tlas_nodes: usize,
+    /// Number of bottom-level BVHs.
+    pub blas_count: usize,
+    /// SAH cost of the largest bottom-level BVH.
+    pub sah_cost: f32,
+    /// Leaf-size histogram of all bottom-level BVHs.
+    pub leaf_histogram: Vec<usize>,
+    /// Deepest bottom-level leaf.
+    pub max_depth: u32,
+}
+
+/// Everything a trace reads, flat and GPU-ready.
+#[derive(Clone, Debug, Default)]
+pub struct SceneBuffers {
+    /// Top-level nodes first (`tlas_size` of them), then each mesh's nodes.
+    pub nodes: Vec<BvhNode>,
+    /// Triangles in leaf order.
+    pub triangles: Vec<Triangle>,
+    /// Shading data per triangle.
+    pub shading: Vec<TriangleShading>,
+    /// Vertex attributes.
+    pub vertices: Vec<Vertex>,
+    /// Objects in top-level leaf order, then the unbounded ones.
+    pub objects: Vec<Object>,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// Lights.
+    pub lights: Vec<Light>,
+    /// Texture table.
+    pub textures: Vec<TextureInfo>,
+    /// All texels.
+    pub texels: Vec<u32>,
+    /// Nodes of the top-level BVH (zero when it is empty).
+    pub tlas_size: u32,
+    /// First unbounded object.
+    pub unbounded_first: u32,
+    /// Number of unbounded objects.
+    pub unbounded_count: u32,
+    /// Build numbers.
+    pub stats: BuildStats,
+}
+
+/// A bottom-level BVH before it is placed in the node buffer.
+struct Blas {
+    bvh: Bvh,
+    tri_offset: u32,
+}
+
+impl SceneBuffers {
+    /// Build the BVHs and pack the scene's buffers.
+    pub fn build(scene: &Scene, options: &AccelOptions) -> Result<Self> {
+        let start = Instant::now();
+        let mut out = SceneBuffers::default();
+
+        // Bottom level: the world mesh and every instanced mesh, each a BVH in its space.
+        let mut blases: Vec<Blas> = Vec::new();
+        let mut blas_of_mesh: Vec<Option<usize>> = vec![None; scene.meshes.len()];
+        let world_blas = if scene.world_mesh.triangles.is_empty() {
+            None
+        } else {
+            blases.push(out.add_mesh(&scene.world_mesh, &options.blas));
+            Some(0)
+        };
+        for o in &scene.objects {
+            if let Shape::Instance { mesh } = o.shape {
+                if blas_of_mesh[mesh].is_none() {
+                    blas_of_mesh[mesh] = Some(blases.len());
+                    blases.push(out.add_mesh(&scene.meshes[mesh], &options.blas));
+                }
+            }
+        }
+
+        // Objects and their world boxes.
+        let mut objects: Vec<(Object, Option<Aabb>)> = Vec::new();
+        let blas_box = |b: usize| bvh::node_box(&blases[b].bvh.nodes[0]);
+        if let Some(b) = world_blas {
+            objects.push((
+                object(OBJECT_MESH, &Mat4::IDENTITY, NO_MATERIAL, 0, 0),
+                Some(blas_box(b)),
+            ));
+        }
+        let mut object_blas: Vec<Option<usize>> = Vec::new();
+        if world_blas.is_some() {
+            object_blas.push(world_blas);
+        }
+        for o in &scene.objects {
+            let material = o.material.unwrap_or(NO_MATERIAL);
+            let m = &o.object_to_world;
+            let (kind, flags, bounds, blas) = match o.shape {
+                Shape::Sphere => (OBJECT_SPHERE, 0, Some(ellipsoid_box(m)), None),
+                Shape::Cylinder { caps } => {
+                    let flags = if caps { OBJECT_FLAG_CAPS } else { 0 };
+                    let canonical = Aabb {
+                        min: Vec3::new(-1.0, -1.0, 0.0),
+                        max: Vec3::ONE,
+                    };
+                    (OBJECT_CYLINDER, flags, Some(transform_box(m, &canonical)), None)
+                }
+                Shape::Quad => {
+                    let canonical = Aabb {
+                        min: Vec3::ZERO,
+                        max: Vec3::new(1.0, 1.0, 0.0),
+                    };
+                    (OBJECT_QUAD, 0, Some(transform_box(m, &canonical)), None)
+                }
+                Shape::Plane => (OBJECT_PLANE, 0, None, None),
+                Shape::Instance { mesh } => {
+                    let b = blas_of_mesh[mesh].expect("instanced meshes have a BLAS");
+                    (OBJECT_MESH, 0, Some(transform_box(m, &blas_box(b))), Some(b))
+                }
+            };
+            let mut obj = object(kind, m, material, 0, flags);
+            obj.flags = flags;
+            objects.push((obj, bounds));
+            object_blas.push(blas);
+        }
+
+        // Top level over the bounded objects; unbounded ones (planes) follow its leaves.
+        let bounded: Vec<usize> = (0..objects.len())
+            .filter(|&i| objects[i].1.is_some())
+            .collect();
+        let boxes: Vec<Aabb> = bounded.iter().map(|&i| objects[i].1.unwrap()).collect();
+        let tlas = bvh::build(&boxes, &options.tlas);
+        let tlas_size = tlas.nodes.len() as u32;
+
+        // Node buffer: top level, then every bottom level at its offset.
+        out.nodes = tlas.nodes.clone();
+        let mut blas_root = Vec::with_capacity(blases.len());
+        for blas in &blases {
+            let base = out.nodes.len() as u32;
+            blas_root.push(base);
+            out.nodes.extend(blas.bvh.nodes.iter().map(|n| {
+                let mut n = *n;
+                n.left_first += if n.is_leaf() { blas.tri_offset } else { base };
+                n
+            }));
+        }
+        let place = |i: usize| {
+            let mut o = objects[i].0;
+            if let Some(b) = object_blas[i] {
+                o.root = blas_root[b];
+            }
+            o
+        };
+        out.objects = tlas.indices.iter().map(|&k| place(bounded[k as usize])).collect();
+        out.tlas_size = tlas_size;
+        out.unbounded_first = out.objects.len() as u32;
+        for i in (0..objects.len()).filter(|&i| objects[i].1.is_none()) {
+            out.objects.push(place(i));
+        }
+        out.unbounded_count = out.objects.len() as u32 - out.unbounded_first;
+
+        out.pack_materials(scene);
+        out.lights = scene.lights.iter().map(pack_light).collect();
+
+        // Stats.
+        out.stats.build_seconds = start.elapsed().as_secs_f64();
+        out.stats.triangles = out.triangles.len();
+        out.stats.nodes = out.nodes.len();
+        out.stats.tlas_nodes = tlas_size as usize;
+        out.stats.blas_count = blases.len();
+        if let Some(largest) = blases.iter().max_by_key(|b| b.bvh.indices.len()) {
+            out.stats.sah_cost = largest.bvh.sah_cost(options.blas.traversal_cost);
+        }
+        for b in &blases {
+            let h = b.bvh.leaf_histogram();
+            if out.stats.leaf_histogram.len() < h.len() {
+                out.stats.leaf_histogram.resize(h.len(), 0);
+            }
+            for (k, c) in h.iter().enumerate() {
+                out.stats.leaf_histogram[k] += c;
+            }
+            out.stats.max_depth = out.stats.max_depth.max(b.bvh.depth());
+        }
+        Ok(out)
+    }
+
+    /// Build a mesh's BVH and append its triangles in leaf order.
+    fn add_mesh(&mut self, mesh: &Mesh, options: &BuildOptions) -> Blas {
+        let boxes: Vec<Aabb> = (0..mesh.triangles.len())
+            .map(|t| Aabb::from_points(&mesh.corners(t)))
+            .collect();
+        let bvh = bvh::build(&boxes, options);
+        let tri_offset = self.triangles.len() as u32;
+        let with_vertices = mesh.has_normals || mesh.has_uvs;
+        let vertex_base = self.vertices.len() as u32;
+        if with_vertices {
+            self.vertices.extend(
+                mesh.normals
+                    .iter()
+                    .zip(&mesh.uvs)
+                    .map(|(n, uv)| Vertex {
+                        normal: n.to_array(),
+                        u: uv.x,
+                        v: uv.y,
+                        ..Default::default()
+                    }),
+            );
+        }
+        self.triangles.reserve(bvh.indices.len());
+        self.shading.reserve(bvh.indices.len());
+        for &t in &bvh.indices {
+            let [a, b, c] = mesh.corners(t as usize);
+            self.triangles.push(Triangle {
+                v0: a.to_array(),
+                e1: (b - a).to_array(),
+                e2: (c - a).to_array(),
+                material: mesh.materials[t as usize],
+                ..Default::default()
+            });
+            let [i0, i1, i2] = if with_vertices {
+                mesh.triangles[t as usize].map(|i| vertex_base + i)
+            } else {
+                [NO_VERTEX; 3]
+            };
+            self.shading.push(TriangleShading {
+                vertex0: i0,
+                vertex1: i1,
+                vertex2: i2,
+                pad0: 0,
+            });
+        }
+        Blas { bvh, tri_offset }
+    }
+
+    fn pack_materials(&mut self, scene: &Scene) {
+        let mut texture_index = Vec::with_capacity(scene.textures.len());
+        for t in &scene.textures {
+            texture_index.push(self.textures.len() as u32);
+            self.textures.push(TextureInfo {
+                offset: self.texels.len() as u32,
+                width: t.width,
+                height: t.height,
+                flags: if t.srgb { TEXTURE_SRGB } else { 0 },
+            });
+            self.texels.extend_from_slice(&t.texels);
+        }
+        let tex = |i: Option<usize>| i.map_or(NO_TEXTURE, |i| texture_index[i]);
+        self.materials = scene
+            .materials
+            .iter()
+            .map(|m| Material {
+                ambient: m.desc.ambient.to_array(),
+                shininess: m.desc.shininess,
+                diffuse: m.desc.diffuse.to_array(),
+                reflectivity: m.desc.reflect,
+                specular: m.desc.specular.to_array(),
+                transparency: m.desc.transparency,
+                uv_scale: m.desc.uv_scale.to_array(),
+                ior: m.desc.ior,
+                bump_strength: m.desc.bump_strength,
+                texture: tex(m.texture),
+                bump: tex(m.bump),
+                ..Default::default()
+            })
+            .collect();
+        if self.materials.is_empty() {
+            // Keep every binding non-empty.
+            self.materials.push(Material::default());
+        }
+    }
+
+    /// Bytes of geometry per stored triangle (nodes, triangles, shading, vertices).
+    pub fn bytes_per_triangle(&self) -> f64 {
+        let bytes = self.nodes.len() * size_of::<BvhNode>()
+            + self.triangles.len() * size_of::<Triangle>()
+            + self.shading.len() * size_of::<TriangleShading>()
+            + self.vertices.len() * size_of::<Vertex>();
+        bytes as f64 / self.triangles.len().max(1) as f64
+    }
+}
+
+fn object(kind: u32, object_to_world: &Mat4, material: u32, root: u32, flags: u32) -> Object {
+    Object {
+        world_to_object: scene::transform::affine_rows(&object_to_world.inverse()),
+        kind,
+        material,
+        root,
+        flags,
+    }
+}
+
+fn pack_light(l: &SceneLight) -> Light {
+    match *l {
+        SceneLight::Point {
+            position,
+            color,
+            inverse_square,
+        } => Light {
+            position: position.to_array(),
+            kind: LIGHT_POINT,
+            color: color.to_array(),
+            falloff: if inverse_square {
+                FALLOFF_INVERSE_SQUARE
+            } else {
+                FALLOFF_NONE
+            },
+        },
+        SceneLight::Directional { direction, color } => Light {
+            position: direction.to_array(),
+            kind: LIGHT_DIRECTIONAL,
+            color: color.to_array(),
+            falloff: FALLOFF_NONE,
+        },
+    }
+}
+
+/// The world box of a box under an affine map (its eight corners).
+fn transform_box(m: &Mat4, b: &Aabb) -> Aabb {
+    let mut out = Aabb::EMPTY;
+    for k in 0..8 {
+        let corner = Vec3::new(
+            if k & 1 == 0 { b.min.x } else { b.max.x },
+            if k & 2 == 0 { b.min.y } else { b.max.y },
+            if k & 4 == 0 { b.min.z } else { b.max.z },
+        );
+        out = out.grow(m.transform_point3(corner));
+    }
+    out
+}
+
+/// The exact world box of the unit sphere under an affine map.
+fn ellipsoid_box(m: &Mat4) -> Aabb {
+    let c = m.w_axis.truncate();
+    let r = Vec3::new(
+        m.row(0).truncate().length(),
+        m.row(1).truncate().length(),
+        m.row(2).truncate().length(),
+    );
+    Aabb {
+        min: c - r,
+        max: c + r,
+    }
+}

@@ -1,0 +1,251 @@
+//! Traversal of the two-level BVH. Twin of `shaders/shared/bvh.wgsl`.
+
+use super::SceneView;
+use super::intersect::*;
+use crate::types::{NO_MATERIAL, OBJECT_MESH, PARAMS_TRANSPARENT_SHADOWS};
+use glam::Vec3;
+
+/// Deep enough for a top-level BVH of depth 24 above a bottom-level BVH of depth 40.
+pub const STACK_SIZE: usize = 64;
+
+/// What a traversal found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trace {
+    /// Closest-hit rays: the nearest hit.
+    pub hit: Hit,
+    /// Shadow rays: the product of the transparencies of every surface crossed.
+    pub transmittance: f32,
+}
+
+/// Test an analytic object; returns true when a shadow ray is fully blocked.
+fn visit_analytic(
+    scene: &SceneView,
+    index: u32,
+    origin: Vec3,
+    dir: Vec3,
+    shadow: bool,
+    result: &mut Trace,
+) -> bool {
+    let obj = &scene.objects[index as usize];
+    let c = analytic_crossings(
+        obj.kind,
+        obj.flags,
+        to_object_point(obj, origin),
+        to_object_vector(obj, dir),
+    );
+    for i in 0..4 {
+        let t = c.t[i];
+        if t > 0.0 && t < result.hit.t {
+            if shadow {
+                if scene.params.flags & PARAMS_TRANSPARENT_SHADOWS == 0 {
+                    result.transmittance = 0.0;
+                    return true;
+                }
+                result.transmittance *= scene.materials[obj.material as usize].transparency;
+                if result.transmittance == 0.0 {
+                    return true;
+                }
+            } else {
+                result.hit = Hit {
+                    t,
+                    u: 0.0,
+                    v: 0.0,
+                    object: index,
+                    prim: NO_HIT,
+                    part: c.part[i],
+                };
+            }
+        }
+    }
+    false
+}
+
+/// Trace a ray for t in (0, t_max): the nearest hit, or for shadow rays the
+/// transmittance (stopping at the first opaque surface).
+pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: bool) -> Trace {
+    let p = scene.params;
+    let mut result = Trace {
+        hit: no_hit(t_max),
+        transmittance: 1.0,
+    };
+    for i in p.unbounded_first..p.unbounded_first + p.unbounded_count {
+        if visit_analytic(scene, i, origin, dir, shadow, &mut result) {
+            return result;
+        }
+    }
+    if p.tlas_size == 0 {
+        return result;
+    }
+    let nodes = scene.nodes;
+    let mut o = origin;
+    let mut d = dir;
+    let mut inv_d = safe_inverse(dir);
+    let root = &nodes[0];
+    if box_entry(root.aabb_min.into(), root.aabb_max.into(), o, inv_d, result.hit.t) == T_INF {
+        return result;
+    }
+    let mut stack = [0u32; STACK_SIZE];
+    let mut sp = 0usize;
+    let mut blas_sp = usize::MAX;
+    let mut instance = 0u32;
+    let mut instance_material = NO_MATERIAL;
+    let mut index = 0u32;
+    loop {
+        let node = &nodes[index as usize];
+        if node.prim_count == 0 {
+            let l = node.left_first;
+            let left = &nodes[l as usize];
+            let right = &nodes[l as usize + 1];
+            let tl = box_entry(left.aabb_min.into(), left.aabb_max.into(), o, inv_d, result.hit.t);
+            let tr = box_entry(right.aabb_min.into(), right.aabb_max.into(), o, inv_d, result.hit.t);
+            if tl != T_INF || tr != T_INF {
+                if tl <= tr {
+                    index = l;
+                    if tr != T_INF {
+                        stack[sp] = l + 1;
+                        sp += 1;
+                    }
+                } else {
+                    index = l + 1;
+                    if tl != T_INF {
+                        stack[sp] = l;
+                        sp += 1;
+                    }
+                }
+                continue;
+            }
+        } else if blas_sp != usize::MAX {
+            for k in node.left_first..node.left_first + node.prim_count {
+                let tri = &scene.triangles[k as usize];
+                let r = intersect_triangle(tri, o, d, result.hit.t);
+                if r.x != T_INF {
+                    if shadow {
+                        if p.flags & PARAMS_TRANSPARENT_SHADOWS == 0 {
+                            result.transmittance = 0.0;
+                            return result;
+                        }
+                        let m = if instance_material != NO_MATERIAL {
+                            instance_material
+                        } else {
+                            tri.material
+                        };
+                        result.transmittance *= scene.materials[m as usize].transparency;
+                        if result.transmittance == 0.0 {
+                            return result;
+                        }
+                    } else {
+                        result.hit = Hit {
+                            t: r.x,
+                            u: r.y,
+                            v: r.z,
+                            object: instance,
+                            prim: k,
+                            part: PART_SURFACE,
+                        };
+                    }
+                }
+            }
+        } else {
+            let k = node.left_first;
+            let obj = &scene.objects[k as usize];
+            if obj.kind == OBJECT_MESH {
+                o = to_object_point(obj, origin);
+                d = to_object_vector(obj, dir);
+                inv_d = safe_inverse(d);
+                instance = k;
+                instance_material = obj.material;
+                blas_sp = sp;
+                index = obj.root;
+                continue;
+            }
+            if visit_analytic(scene, k, origin, dir, shadow, &mut result) {
+                return result;
+            }
+        }
+        if sp == blas_sp {
+            o = origin;
+            d = dir;
+            inv_d = safe_inverse(dir);
+            blas_sp = usize::MAX;
+        }
+        if sp == 0 {
+            break;
+        }
+        sp -= 1;
+        index = stack[sp];
+    }
+    result
+}
+
+/// [`traverse`] without any BVH: every primitive of every object is tested (for tests
+/// and the report's brute-force comparison). Same results, same transmittance rules.
+pub fn traverse_brute_force(
+    scene: &SceneView,
+    origin: Vec3,
+    dir: Vec3,
+    t_max: f32,
+    shadow: bool,
+) -> Trace {
+    let p = scene.params;
+    let mut result = Trace {
+        hit: no_hit(t_max),
+        transmittance: 1.0,
+    };
+    for (k, obj) in scene.objects.iter().enumerate() {
+        if obj.kind != OBJECT_MESH {
+            if visit_analytic(scene, k as u32, origin, dir, shadow, &mut result) {
+                return result;
+            }
+            continue;
+        }
+        let o = to_object_point(obj, origin);
+        let d = to_object_vector(obj, dir);
+        let [first, end] = scene.mesh_ranges[k];
+        for t in first..end {
+            let tri = &scene.triangles[t as usize];
+            let r = intersect_triangle(tri, o, d, result.hit.t);
+            if r.x == T_INF {
+                continue;
+            }
+            if shadow {
+                if p.flags & PARAMS_TRANSPARENT_SHADOWS == 0 {
+                    result.transmittance = 0.0;
+                    return result;
+                }
+                let m = if obj.material != NO_MATERIAL { obj.material } else { tri.material };
+                result.transmittance *= scene.materials[m as usize].transparency;
+                if result.transmittance == 0.0 {
+                    return result;
+                }
+            } else {
+                result.hit = Hit {
+                    t: r.x,
+                    u: r.y,
+                    v: r.z,
+                    object: k as u32,
+                    prim: t,
+                    part: PART_SURFACE,
+                };
+            }
+        }
+    }
+    result
+}
+
+/// The range of triangles `[first, end)` under a bottom-level root (a mesh's triangles
+/// are stored contiguously).
+pub fn mesh_range(nodes: &[crate::types::BvhNode], root: u32) -> [u32; 2] {
+    let mut range = [u32::MAX, 0];
+    let mut stack = vec![root];
+    while let Some(i) = stack.pop() {
+        let n = &nodes[i as usize];
+        if n.is_leaf() {
+            range[0] = range[0].min(n.left_first);
+            range[1] = range[1].max(n.left_first + n.prim_count);
+        } else {
+            stack.push(n.left_first);
+            stack.push(n.left_first + 1);
+        }
+    }
+    if range[0] > range[1] { [0, 0] } else { range }
+}

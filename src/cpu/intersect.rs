@@ -1,0 +1,222 @@
+//! Ray-primitive intersection. Twin of `shaders/shared/intersect.wgsl`.
+
+use crate::types::{
+    OBJECT_CYLINDER, OBJECT_FLAG_CAPS, OBJECT_PLANE, OBJECT_QUAD, OBJECT_SPHERE, Object, Triangle,
+};
+use glam::{Vec2, Vec3, Vec4};
+
+/// Larger than any distance in a scene.
+pub const T_INF: f32 = 3.0e38;
+/// No object or primitive.
+pub const NO_HIT: u32 = u32::MAX;
+/// `Hit::part`: the primitive's main surface.
+pub const PART_SURFACE: u32 = 0;
+/// `Hit::part`: a cylinder's base cap.
+pub const PART_CAP_BASE: u32 = 1;
+/// `Hit::part`: a cylinder's top cap.
+pub const PART_CAP_TOP: u32 = 2;
+
+/// The nearest intersection found so far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter.
+    pub t: f32,
+    /// Triangles: barycentric b1.
+    pub u: f32,
+    /// Triangles: barycentric b2.
+    pub v: f32,
+    /// Object index, or [`NO_HIT`].
+    pub object: u32,
+    /// Triangle index, or [`NO_HIT`] for analytic primitives.
+    pub prim: u32,
+    /// Which surface of an analytic primitive.
+    pub part: u32,
+}
+
+/// A miss with the interval's end.
+pub fn no_hit(t_max: f32) -> Hit {
+    Hit {
+        t: t_max,
+        u: 0.0,
+        v: 0.0,
+        object: NO_HIT,
+        prim: NO_HIT,
+        part: 0,
+    }
+}
+
+/// 1 / d with zero components replaced by a tiny positive number.
+pub fn safe_inverse(d: Vec3) -> Vec3 {
+    let f = |x: f32| 1.0 / if x.abs() > 1e-30 { x } else { 1e-30 };
+    Vec3::new(f(d.x), f(d.y), f(d.z))
+}
+
+/// Where the ray enters the box within [0, t_max], or [`T_INF`] when it misses.
+pub fn box_entry(aabb_min: Vec3, aabb_max: Vec3, o: Vec3, inv_d: Vec3, t_max: f32) -> f32 {
+    let t0 = (aabb_min - o) * inv_d;
+    let t1 = (aabb_max - o) * inv_d;
+    let near = t0.min(t1);
+    let far = t0.max(t1);
+    let t_enter = near.x.max(near.y).max(near.z.max(0.0));
+    let t_exit = far.x.min(far.y).min(far.z.min(t_max));
+    if t_enter <= t_exit { t_enter } else { T_INF }
+}
+
+/// Möller–Trumbore: (t, b1, b2), t = [`T_INF`] on a miss; hits need 0 < t < t_max.
+pub fn intersect_triangle(tri: &Triangle, o: Vec3, d: Vec3, t_max: f32) -> Vec3 {
+    let e1 = Vec3::from(tri.e1);
+    let e2 = Vec3::from(tri.e2);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    let inv_det = 1.0 / det;
+    let s = o - Vec3::from(tri.v0);
+    let b1 = s.dot(p) * inv_det;
+    let q = s.cross(e1);
+    let b2 = d.dot(q) * inv_det;
+    let t = e2.dot(q) * inv_det;
+    let hit = det != 0.0 && b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 && t > 0.0 && t < t_max;
+    Vec3::new(if hit { t } else { T_INF }, b1, b2)
+}
+
+/// The roots of a t² + 2 b t + c = 0 (t0 <= t1), or [`T_INF`] twice.
+pub fn quadratic_roots(a: f32, b: f32, c: f32) -> Vec2 {
+    let disc = b * b - a * c;
+    if disc < 0.0 || a == 0.0 {
+        return Vec2::splat(T_INF);
+    }
+    let s = disc.sqrt();
+    Vec2::new((-b - s) / a, (-b + s) / a)
+}
+
+/// Up to four candidate crossings (t, part) of an analytic primitive's surfaces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crossings {
+    /// Ray parameters; [`T_INF`] where a candidate does not exist.
+    pub t: Vec4,
+    /// Which surface each candidate lies on.
+    pub part: [u32; 4],
+}
+
+/// Every crossing of an analytic primitive in its canonical object space.
+pub fn analytic_crossings(kind: u32, flags: u32, o: Vec3, d: Vec3) -> Crossings {
+    let mut c = Crossings {
+        t: Vec4::splat(T_INF),
+        part: [PART_SURFACE; 4],
+    };
+    match kind {
+        OBJECT_SPHERE => {
+            let r = quadratic_roots(d.dot(d), o.dot(d), o.dot(o) - 1.0);
+            c.t = Vec4::new(r.x, r.y, T_INF, T_INF);
+        }
+        OBJECT_CYLINDER => {
+            let r = quadratic_roots(
+                d.x * d.x + d.y * d.y,
+                o.x * d.x + o.y * d.y,
+                o.x * o.x + o.y * o.y - 1.0,
+            );
+            let z0 = o.z + r.x * d.z;
+            let z1 = o.z + r.y * d.z;
+            c.t.x = if (0.0..=1.0).contains(&z0) { r.x } else { T_INF };
+            c.t.y = if (0.0..=1.0).contains(&z1) { r.y } else { T_INF };
+            if flags & OBJECT_FLAG_CAPS != 0 && d.z != 0.0 {
+                let tb = -o.z / d.z;
+                let tt = (1.0 - o.z) / d.z;
+                let pb = o.truncate() + tb * d.truncate();
+                let pt = o.truncate() + tt * d.truncate();
+                c.t.z = if pb.dot(pb) <= 1.0 { tb } else { T_INF };
+                c.t.w = if pt.dot(pt) <= 1.0 { tt } else { T_INF };
+                c.part = [PART_SURFACE, PART_SURFACE, PART_CAP_BASE, PART_CAP_TOP];
+            }
+        }
+        OBJECT_QUAD => {
+            if d.z != 0.0 {
+                let t = -o.z / d.z;
+                let p = o.truncate() + t * d.truncate();
+                let inside = p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0;
+                c.t.x = if inside { t } else { T_INF };
+            }
+        }
+        OBJECT_PLANE => {
+            if d.z != 0.0 {
+                c.t.x = -o.z / d.z;
+            }
+        }
+        _ => {}
+    }
+    c
+}
+
+fn row(obj: &Object, i: usize) -> Vec4 {
+    Vec4::from(obj.world_to_object[i])
+}
+
+/// The object-space image of a world point.
+pub fn to_object_point(obj: &Object, p: Vec3) -> Vec3 {
+    let h = p.extend(1.0);
+    Vec3::new(row(obj, 0).dot(h), row(obj, 1).dot(h), row(obj, 2).dot(h))
+}
+
+/// The object-space image of a world vector.
+pub fn to_object_vector(obj: &Object, v: Vec3) -> Vec3 {
+    let h = v.extend(0.0);
+    Vec3::new(row(obj, 0).dot(h), row(obj, 1).dot(h), row(obj, 2).dot(h))
+}
+
+/// An object-space normal in world space (not normalised).
+pub fn to_world_normal(obj: &Object, n: Vec3) -> Vec3 {
+    n.x * row(obj, 0).truncate() + n.y * row(obj, 1).truncate() + n.z * row(obj, 2).truncate()
+}
+
+/// An object-space tangent vector in world space.
+pub fn to_world_vector(obj: &Object, v: Vec3) -> Vec3 {
+    let r0 = row(obj, 0).truncate();
+    let r1 = row(obj, 1).truncate();
+    let r2 = row(obj, 2).truncate();
+    let c0 = r1.cross(r2);
+    let c1 = r2.cross(r0);
+    let c2 = r0.cross(r1);
+    let det = r0.dot(c0);
+    (v.x * c0 + v.y * c1 + v.z * c2) / det
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangle_hit_and_miss() {
+        let tri = Triangle {
+            v0: [0.0, 0.0, 0.0],
+            e1: [1.0, 0.0, 0.0],
+            e2: [0.0, 1.0, 0.0],
+            ..Default::default()
+        };
+        let r = intersect_triangle(&tri, Vec3::new(0.25, 0.25, 1.0), -Vec3::Z, T_INF);
+        assert_eq!(r, Vec3::new(1.0, 0.25, 0.25));
+        let r = intersect_triangle(&tri, Vec3::new(0.75, 0.75, 1.0), -Vec3::Z, T_INF);
+        assert_eq!(r.x, T_INF);
+        let r = intersect_triangle(&tri, Vec3::new(0.25, 0.25, 1.0), -Vec3::Z, 0.5);
+        assert_eq!(r.x, T_INF, "beyond t_max");
+    }
+
+    #[test]
+    fn box_entry_handles_axis_parallel_rays() {
+        let t = box_entry(Vec3::ZERO, Vec3::ONE, Vec3::new(0.5, 0.5, -1.0), safe_inverse(Vec3::Z), T_INF);
+        assert_eq!(t, 1.0);
+        let t = box_entry(Vec3::ZERO, Vec3::ONE, Vec3::new(1.5, 0.5, -1.0), safe_inverse(Vec3::Z), T_INF);
+        assert_eq!(t, T_INF);
+        // Inside the box the entry is 0.
+        let t = box_entry(Vec3::ZERO, Vec3::ONE, Vec3::splat(0.5), safe_inverse(Vec3::X), T_INF);
+        assert_eq!(t, 0.0);
+    }
+
+    #[test]
+    fn cylinder_side_and_caps() {
+        let c = analytic_crossings(OBJECT_CYLINDER, OBJECT_FLAG_CAPS, Vec3::new(0.0, 0.0, -1.0), Vec3::Z);
+        assert_eq!(c.t.x, T_INF);
+        assert_eq!(c.t.z, 1.0);
+        assert_eq!(c.t.w, 2.0);
+        let c = analytic_crossings(OBJECT_CYLINDER, 0, Vec3::new(-2.0, 0.0, 0.5), Vec3::X);
+        assert_eq!((c.t.x, c.t.y), (1.0, 3.0));
+    }
+}

@@ -1,0 +1,285 @@
+//! Shading: surfaces, textures, bump maps and the Phong model with hard shadows.
+//! Twin of `shaders/shared/shade.wgsl`.
+
+use super::SceneView;
+use super::camera::Ray;
+use super::intersect::*;
+use crate::types::*;
+use glam::{Vec2, Vec3, Vec4};
+use std::f32::consts::PI;
+
+/// Secondary and shadow rays start this far (relative to the hit's magnitude) off the surface.
+pub const RAY_OFFSET: f32 = 1e-4;
+
+/// Rays traced besides the primary ones.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    /// Shadow rays.
+    pub shadow: u64,
+    /// Reflected and refracted rays.
+    pub secondary: u64,
+}
+
+/// What shading needs to know about a hit, in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surface {
+    /// Hit point.
+    pub position: Vec3,
+    /// Shading normal (interpolated, bump-mapped), facing the incoming ray.
+    pub normal: Vec3,
+    /// Geometric normal, facing the incoming ray.
+    pub geo_normal: Vec3,
+    /// Texture coordinate.
+    pub uv: Vec2,
+    /// Whether the ray arrived on the outward side.
+    pub front: bool,
+    /// Material index.
+    pub material: u32,
+}
+
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn unpack4x8unorm(w: u32) -> Vec4 {
+    let b = w.to_le_bytes();
+    Vec4::new(b[0] as f32, b[1] as f32, b[2] as f32, b[3] as f32) / 255.0
+}
+
+/// One texel, with repeat wrapping, decoded to linear.
+pub fn texel(scene: &SceneView, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
+    let w = info.width as i32;
+    let h = info.height as i32;
+    let xi = ((x % w) + w) % w;
+    let yi = ((y % h) + h) % h;
+    let c = unpack4x8unorm(scene.texels[(info.offset + (yi * w + xi) as u32) as usize]);
+    if info.flags & TEXTURE_SRGB != 0 {
+        Vec4::new(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w)
+    } else {
+        c
+    }
+}
+
+fn fract(x: f32) -> f32 {
+    x - x.floor()
+}
+
+/// Bilinear lookup at texture coordinate uv (v up: v = 1 is the image's top row).
+pub fn sample_texture(scene: &SceneView, index: u32, uv: Vec2) -> Vec4 {
+    let info = &scene.textures[index as usize];
+    let x = fract(uv.x) * info.width as f32 - 0.5;
+    let y = fract(1.0 - uv.y) * info.height as f32 - 0.5;
+    let x0 = x.floor();
+    let y0 = y.floor();
+    let fx = x - x0;
+    let fy = y - y0;
+    let xi = x0 as i32;
+    let yi = y0 as i32;
+    let top = texel(scene, info, xi, yi).lerp(texel(scene, info, xi + 1, yi), fx);
+    let bottom = texel(scene, info, xi, yi + 1).lerp(texel(scene, info, xi + 1, yi + 1), fx);
+    top.lerp(bottom, fy)
+}
+
+/// An analytic primitive's canonical surface at a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnalyticFrame {
+    /// Outward normal (object space).
+    pub normal: Vec3,
+    /// Texture coordinate.
+    pub uv: Vec2,
+    /// Derivative of the point by u.
+    pub dpdu: Vec3,
+    /// Derivative of the point by v.
+    pub dpdv: Vec3,
+}
+
+/// Normal, texture coordinate and tangents of an analytic primitive at object point p.
+pub fn analytic_frame(kind: u32, part: u32, p: Vec3) -> AnalyticFrame {
+    let mut f = AnalyticFrame {
+        normal: Vec3::Z,
+        uv: p.truncate(),
+        dpdu: Vec3::X,
+        dpdv: Vec3::Y,
+    };
+    match kind {
+        OBJECT_SPHERE => {
+            let q = p.normalize();
+            let lat = q.y.clamp(-1.0, 1.0).asin();
+            let lon = q.x.atan2(q.z);
+            f.normal = q;
+            f.uv = Vec2::new(0.5 + lon / (2.0 * PI), 0.5 + lat / PI);
+            f.dpdu = 2.0 * PI * Vec3::new(q.z, 0.0, -q.x);
+            f.dpdv = PI * Vec3::new(-q.y * lon.sin(), lat.cos(), -q.y * lon.cos());
+        }
+        OBJECT_CYLINDER => {
+            if part == PART_SURFACE {
+                f.normal = Vec3::new(p.x, p.y, 0.0);
+                f.uv = Vec2::new(0.5 + p.y.atan2(p.x) / (2.0 * PI), p.z);
+                f.dpdu = 2.0 * PI * Vec3::new(-p.y, p.x, 0.0);
+                f.dpdv = Vec3::Z;
+            } else {
+                let sign = if part == PART_CAP_TOP { 1.0 } else { -1.0 };
+                f.normal = Vec3::new(0.0, 0.0, sign);
+                f.uv = 0.5 * p.truncate() + 0.5;
+                f.dpdu = Vec3::new(2.0, 0.0, 0.0);
+                f.dpdv = Vec3::new(0.0, 2.0, 0.0);
+            }
+        }
+        _ => {}
+    }
+    f
+}
+
+/// Tilt the normal by the height map's gradient along the tangent frame.
+pub fn bump_normal(scene: &SceneView, n: Vec3, uv: Vec2, dpdu: Vec3, dpdv: Vec3, mat: &Material) -> Vec3 {
+    let info = &scene.textures[mat.bump as usize];
+    let du = Vec2::new(1.0 / info.width as f32, 0.0);
+    let dv = Vec2::new(0.0, 1.0 / info.height as f32);
+    let h = |uv: Vec2| sample_texture(scene, mat.bump, uv).x;
+    let hu = 0.5 * (h(uv + du) - h(uv - du));
+    let hv = 0.5 * (h(uv + dv) - h(uv - dv));
+    let t = dpdu - n * n.dot(dpdu);
+    let b = dpdv - n * n.dot(dpdv);
+    if t.dot(t) == 0.0 || b.dot(b) == 0.0 {
+        return n;
+    }
+    (n - mat.bump_strength * (hu * t.normalize() + hv * b.normalize())).normalize()
+}
+
+/// The surface at a hit: position, facing normals, texture coordinate and material.
+pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
+    let obj = &scene.objects[hit.object as usize];
+    let position = ray.origin + hit.t * ray.dir;
+    let n_obj;
+    let mut ns_obj;
+    let mut dpdu = Vec3::ZERO;
+    let mut dpdv = Vec3::ZERO;
+    let uv;
+    let material;
+    if hit.prim != NO_HIT {
+        let tri = &scene.triangles[hit.prim as usize];
+        let sh = &scene.shading[hit.prim as usize];
+        let e1 = Vec3::from(tri.e1);
+        let e2 = Vec3::from(tri.e2);
+        n_obj = e1.cross(e2);
+        ns_obj = n_obj;
+        let w = 1.0 - hit.u - hit.v;
+        let mut uv0 = Vec2::new(0.0, 0.0);
+        let mut uv1 = Vec2::new(1.0, 0.0);
+        let mut uv2 = Vec2::new(0.0, 1.0);
+        if sh.vertex0 != NO_VERTEX {
+            let a = &scene.vertices[sh.vertex0 as usize];
+            let b = &scene.vertices[sh.vertex1 as usize];
+            let c = &scene.vertices[sh.vertex2 as usize];
+            let n = w * Vec3::from(a.normal) + hit.u * Vec3::from(b.normal) + hit.v * Vec3::from(c.normal);
+            if n.dot(n) > 0.0 {
+                ns_obj = n;
+            }
+            uv0 = Vec2::new(a.u, a.v);
+            uv1 = Vec2::new(b.u, b.v);
+            uv2 = Vec2::new(c.u, c.v);
+        }
+        uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
+        let duv1 = uv1 - uv0;
+        let duv2 = uv2 - uv0;
+        let det = duv1.x * duv2.y - duv1.y * duv2.x;
+        if det != 0.0 {
+            dpdu = (duv2.y * e1 - duv1.y * e2) / det;
+            dpdv = (duv1.x * e2 - duv2.x * e1) / det;
+        }
+        material = if obj.material != NO_MATERIAL { obj.material } else { tri.material };
+    } else {
+        let p = to_object_point(obj, ray.origin) + hit.t * to_object_vector(obj, ray.dir);
+        let f = analytic_frame(obj.kind, hit.part, p);
+        n_obj = f.normal;
+        ns_obj = f.normal;
+        uv = f.uv;
+        dpdu = f.dpdu;
+        dpdv = f.dpdv;
+        material = obj.material;
+    }
+    let mat = &scene.materials[material as usize];
+    let ng = to_world_normal(obj, n_obj).normalize();
+    let mut ns = to_world_normal(obj, ns_obj).normalize();
+    if mat.bump != NO_TEXTURE {
+        let scale = Vec2::from(mat.uv_scale);
+        ns = bump_normal(
+            scene,
+            ns,
+            uv * scale,
+            to_world_vector(obj, dpdu) / scale.x,
+            to_world_vector(obj, dpdv) / scale.y,
+            mat,
+        );
+    }
+    let front = ng.dot(ray.dir) < 0.0;
+    let facing = if front { 1.0 } else { -1.0 };
+    Surface {
+        position,
+        normal: facing * ns,
+        geo_normal: facing * ng,
+        uv,
+        front,
+        material,
+    }
+}
+
+/// A ray origin just off the surface at p, on the side n points to.
+pub fn offset_origin(p: Vec3, n: Vec3) -> Vec3 {
+    let a = p.abs();
+    p + n * (RAY_OFFSET * 1.0f32.max(a.x.max(a.y.max(a.z))))
+}
+
+/// The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
+pub fn shade_local(scene: &SceneView, s: &Surface, dir: Vec3, mat: &Material, counts: &mut RayCounts) -> Vec3 {
+    let p = scene.params;
+    let mut ambient = Vec3::from(mat.ambient);
+    let mut diffuse = Vec3::from(mat.diffuse);
+    if mat.texture != NO_TEXTURE {
+        let c = sample_texture(scene, mat.texture, s.uv * Vec2::from(mat.uv_scale)).truncate();
+        ambient *= c;
+        diffuse *= c;
+    }
+    let mut color = ambient * Vec3::from(p.ambient);
+    let origin = offset_origin(s.position, s.geo_normal);
+    for light in &scene.lights[..p.light_count as usize] {
+        let l;
+        let shadow_dir;
+        let t_max;
+        let mut intensity = Vec3::from(light.color);
+        if light.kind == LIGHT_POINT {
+            let to_light = Vec3::from(light.position) - s.position;
+            l = to_light.normalize();
+            shadow_dir = Vec3::from(light.position) - origin;
+            t_max = 1.0;
+            if light.falloff == FALLOFF_INVERSE_SQUARE {
+                intensity /= to_light.dot(to_light);
+            }
+        } else {
+            l = -Vec3::from(light.position);
+            shadow_dir = l;
+            t_max = T_INF;
+        }
+        let n_dot_l = s.normal.dot(l);
+        if n_dot_l <= 0.0 {
+            continue;
+        }
+        counts.shadow += 1;
+        let transmittance = scene.trace(origin, shadow_dir, t_max, true).transmittance;
+        if transmittance == 0.0 {
+            continue;
+        }
+        let r = 2.0 * n_dot_l * s.normal - l;
+        let r_dot_v = -r.dot(dir);
+        let mut specular = Vec3::ZERO;
+        if r_dot_v > 0.0 {
+            specular = Vec3::from(mat.specular) * r_dot_v.powf(mat.shininess);
+        }
+        color += transmittance * intensity * (diffuse * n_dot_l + specular);
+    }
+    color
+}

@@ -1,0 +1,118 @@
+//! The trace stage. Twin of `shaders/trace.wgsl`.
+
+use super::SceneView;
+use super::camera::{Ray, camera_ray};
+use super::intersect::{NO_HIT, T_INF};
+use super::sampling::sample_offset;
+use super::shade::{RayCounts, offset_origin, shade_local, surface_at};
+use crate::types::{Sample, Tile};
+use glam::Vec3;
+
+/// Deep enough for the ray tree of the largest max_depth.
+pub const TASK_STACK_SIZE: usize = crate::scene::MAX_DEPTH as usize + 2;
+
+/// A ray of the ray tree still to be traced, with the weight of its contribution.
+#[derive(Clone, Copy, Debug, Default)]
+struct RayTask {
+    origin: Vec3,
+    depth: u32,
+    dir: Vec3,
+    weight: Vec3,
+}
+
+/// Snell refraction of unit `dir` at unit normal `n` with eta = n_from / n_to; zero on
+/// total internal reflection.
+pub fn refract_dir(dir: Vec3, n: Vec3, eta: f32) -> Vec3 {
+    let cos_i = -dir.dot(n);
+    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+    if k < 0.0 {
+        return Vec3::ZERO;
+    }
+    eta * dir + (eta * cos_i - k.sqrt()) * n
+}
+
+/// Mirror reflection of `dir` at unit normal `n`.
+pub fn reflect_dir(dir: Vec3, n: Vec3) -> Vec3 {
+    dir - 2.0 * dir.dot(n) * n
+}
+
+/// The radiance along a camera ray, walking the ray tree to depth max_depth.
+pub fn trace_radiance(scene: &SceneView, primary: Ray, counts: &mut RayCounts) -> Vec3 {
+    let p = scene.params;
+    let mut tasks = [RayTask::default(); TASK_STACK_SIZE];
+    tasks[0] = RayTask {
+        origin: primary.origin,
+        depth: 0,
+        dir: primary.dir,
+        weight: Vec3::ONE,
+    };
+    let mut count = 1;
+    let mut color = Vec3::ZERO;
+    while count > 0 {
+        count -= 1;
+        let task = tasks[count];
+        let ray = Ray {
+            origin: task.origin,
+            dir: task.dir,
+        };
+        let hit = scene.trace(ray.origin, ray.dir, T_INF, false).hit;
+        if hit.object == NO_HIT {
+            color += task.weight * Vec3::from(p.background);
+            continue;
+        }
+        let s = surface_at(scene, &ray, &hit);
+        let mat = &scene.materials[s.material as usize];
+        let local_weight = 1.0 - mat.reflectivity - mat.transparency;
+        if local_weight > 0.0 {
+            color += task.weight * local_weight * shade_local(scene, &s, ray.dir, mat, counts);
+        }
+        if task.depth >= p.max_depth {
+            continue;
+        }
+        let mut reflect_weight = mat.reflectivity;
+        if mat.transparency > 0.0 {
+            let eta = if s.front { 1.0 / mat.ior } else { mat.ior };
+            let refracted = refract_dir(ray.dir, s.normal, eta);
+            if refracted == Vec3::ZERO {
+                reflect_weight += mat.transparency;
+            } else {
+                tasks[count] = RayTask {
+                    origin: offset_origin(s.position, -s.geo_normal),
+                    depth: task.depth + 1,
+                    dir: refracted.normalize(),
+                    weight: task.weight * mat.transparency,
+                };
+                count += 1;
+                counts.secondary += 1;
+            }
+        }
+        if reflect_weight > 0.0 {
+            tasks[count] = RayTask {
+                origin: offset_origin(s.position, s.geo_normal),
+                depth: task.depth + 1,
+                dir: reflect_dir(ray.dir, s.normal),
+                weight: task.weight * reflect_weight,
+            };
+            count += 1;
+            counts.secondary += 1;
+        }
+    }
+    color
+}
+
+/// Trace one pixel's samples of a tile's batch into `out` (`tile.sample_count` of them).
+pub fn trace_pixel(scene: &SceneView, tile: &Tile, px: u32, py: u32, out: &mut [Sample], counts: &mut RayCounts) {
+    for (s, sample) in out.iter_mut().enumerate() {
+        let offset = sample_offset(scene, px, py, tile.sample_first + s as u32);
+        let x = px as f32 + offset.x;
+        let y = py as f32 + offset.y;
+        let radiance = trace_radiance(scene, camera_ray(scene, x, y), counts);
+        *sample = Sample {
+            x,
+            y,
+            r: radiance.x,
+            g: radiance.y,
+            b: radiance.z,
+        };
+    }
+}

@@ -1,0 +1,256 @@
+//! The GPU backend: the scene's buffers on the device, and per tile one submission per
+//! sample batch (trace, then reconstruct into the film), then one readback.
+
+use super::GpuContext;
+use super::pipeline::StagePipeline;
+use super::{reconstruct, trace};
+use crate::buffers::SceneBuffers;
+use crate::cpu::DispatchCounts;
+use crate::error::{Error, Result};
+use crate::render::{RenderOptions, TileRenderer, Window, filter_reach, tile_batch};
+use crate::types::*;
+use bytemuck::Pod;
+use wgpu::util::DeviceExt;
+
+/// The device-side scene and the per-tile working buffers.
+pub struct GpuRenderer {
+    ctx: GpuContext,
+    trace: StagePipeline,
+    reconstruct: StagePipeline,
+    trace_group: wgpu::BindGroup,
+    reconstruct_group: wgpu::BindGroup,
+    tile: wgpu::Buffer,
+    film: wgpu::Buffer,
+    counters: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    max_tile_pixels: u64,
+    max_batch: u32,
+}
+
+/// Bytes of the four ray counters.
+const COUNTER_BYTES: u64 = 16;
+
+impl GpuRenderer {
+    /// Upload a scene and compile both stages.
+    ///
+    /// The sample buffer holds one batch of the largest trace window; batches are capped
+    /// so that it stays within the device's binding limit.
+    pub fn new(
+        ctx: GpuContext,
+        buffers: &SceneBuffers,
+        params: &Params,
+        options: &RenderOptions,
+    ) -> Result<(Self, RenderOptions)> {
+        let device = &ctx.device;
+        let max_binding = ctx.max_binding();
+        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+
+        let storage = |label: &str, data: &[u8]| -> Result<wgpu::Buffer> {
+            if data.len() as u64 > max_binding {
+                return Err(Error::Gpu(format!(
+                    "the scene's {label} need {} MiB, over this device's {} MiB binding limit",
+                    data.len() >> 20,
+                    max_binding >> 20
+                )));
+            }
+            Ok(device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: data,
+                usage: wgpu::BufferUsages::STORAGE,
+            }))
+        };
+        let nodes = storage("BVH nodes", &non_empty(&buffers.nodes))?;
+        let triangles = storage("triangles", &non_empty(&buffers.triangles))?;
+        let shading = storage("triangle shading data", &non_empty(&buffers.shading))?;
+        let vertices = storage("vertices", &non_empty(&buffers.vertices))?;
+        let objects = storage("objects", &non_empty(&buffers.objects))?;
+        let materials = storage("materials", &non_empty(&buffers.materials))?;
+        let lights = storage("lights", &non_empty(&buffers.lights))?;
+        let textures = storage("texture table", &non_empty(&buffers.textures))?;
+        let texels = storage("texels", &non_empty(&buffers.texels))?;
+        let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let tile = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tile"),
+            size: size_of::<Tile>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+
+        // Working buffers sized for the largest tile and batch that fit a binding.
+        let mut options = *options;
+        let tile_side = options.tile_size.clamp(8, 4096);
+        options.tile_size = tile_side;
+        let trace_side = tile_side as u64 + 2 * filter_reach(params.filter_radius) as u64;
+        let trace_pixels = trace_side * trace_side;
+        let sample_bytes = size_of::<Sample>() as u64;
+        let fit = (max_binding / (trace_pixels * sample_bytes)).max(1) as u32;
+        options.batch_spp = options.batch_spp.clamp(1, fit).min(params.spp.max(1));
+        let samples = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("samples"),
+            size: trace_pixels * options.batch_spp as u64 * sample_bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let max_tile_pixels = tile_side as u64 * tile_side as u64;
+        let film_bytes = max_tile_pixels * size_of::<FilmPixel>() as u64;
+        let film = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("film"),
+            size: film_bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let counters = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counters"),
+            size: COUNTER_BYTES,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: film_bytes + COUNTER_BYTES,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+
+        let trace = trace::pipeline(device);
+        let reconstruct = reconstruct::pipeline(device);
+        let trace_group = trace.bind_group(
+            device,
+            &[
+                &params_buffer,
+                &tile,
+                &nodes,
+                &triangles,
+                &shading,
+                &vertices,
+                &objects,
+                &materials,
+                &lights,
+                &textures,
+                &texels,
+                &samples,
+                &counters,
+            ],
+        );
+        let reconstruct_group = reconstruct.bind_group(device, &[&params_buffer, &tile, &samples, &film]);
+        if let Some(e) = pollster::block_on(validation.pop()) {
+            return Err(Error::Gpu(format!("setting up the render failed: {e}")));
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!("out of GPU memory while uploading the scene: {e}")));
+        }
+        let renderer = Self {
+            ctx,
+            trace,
+            reconstruct,
+            trace_group,
+            reconstruct_group,
+            tile,
+            film,
+            counters,
+            readback,
+            max_tile_pixels,
+            max_batch: options.batch_spp,
+        };
+        Ok((renderer, options))
+    }
+
+    /// The device in use.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    fn wait(&self) -> Result<()> {
+        self.ctx
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))
+    }
+}
+
+/// The bytes of a slice, or of one zeroed element when it is empty (bindings must not be
+/// empty).
+fn non_empty<T: Pod + Default>(data: &[T]) -> Vec<u8> {
+    if data.is_empty() {
+        bytemuck::bytes_of(&T::default()).to_vec()
+    } else {
+        bytemuck::cast_slice(data).to_vec()
+    }
+}
+
+impl TileRenderer for GpuRenderer {
+    fn render_tile(
+        &mut self,
+        out: &Window,
+        trace: &Window,
+        batches: &[(u32, u32)],
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(Vec<FilmPixel>, DispatchCounts)> {
+        assert!(out.pixels() <= self.max_tile_pixels, "tile larger than planned");
+        let device = &self.ctx.device;
+        let queue = &self.ctx.queue;
+        let film_bytes = out.pixels() * size_of::<FilmPixel>() as u64;
+        let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        for (i, &(first, count)) in batches.iter().enumerate() {
+            assert!(count <= self.max_batch, "batch larger than planned");
+            let tile = tile_batch(out, trace, first, count);
+            queue.write_buffer(&self.tile, 0, bytemuck::bytes_of(&tile));
+            let mut encoder = device.create_command_encoder(&Default::default());
+            if i == 0 {
+                encoder.clear_buffer(&self.film, 0, Some(film_bytes));
+                encoder.clear_buffer(&self.counters, 0, None);
+            }
+            self.trace
+                .dispatch(&mut encoder, &self.trace_group, [trace.width, trace.height]);
+            self.reconstruct
+                .dispatch(&mut encoder, &self.reconstruct_group, [out.width, out.height]);
+            if i + 1 == batches.len() {
+                encoder.copy_buffer_to_buffer(&self.film, 0, &self.readback, 0, film_bytes);
+                encoder.copy_buffer_to_buffer(&self.counters, 0, &self.readback, film_bytes, COUNTER_BYTES);
+            }
+            queue.submit([encoder.finish()]);
+            if batches.len() > 1 {
+                // Keep progress truthful and every submission short.
+                self.wait()?;
+            }
+            progress(out.pixels() * count as u64);
+        }
+        if let Some(e) = pollster::block_on(errors.pop()) {
+            return Err(Error::Gpu(format!("the render failed: {e}")));
+        }
+        let slice = self.readback.slice(0..film_bytes + COUNTER_BYTES);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|_| Error::Gpu("the GPU stopped before the readback".into()))?
+            .map_err(|e| Error::Gpu(format!("reading the image back failed: {e}")))?;
+        let (film, counts) = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("reading the image back failed: {e}")))?;
+            let film: Vec<FilmPixel> = bytemuck::cast_slice(&view[..film_bytes as usize]).to_vec();
+            let c: &[u32] = bytemuck::cast_slice(&view[film_bytes as usize..]);
+            let counts = DispatchCounts {
+                primary: c[0] as u64,
+                shadow: c[1] as u64,
+                secondary: c[2] as u64,
+            };
+            (film, counts)
+        };
+        self.readback.unmap();
+        Ok((film, counts))
+    }
+
+    fn device_name(&self) -> String {
+        super::describe(&self.ctx.info)
+    }
+}

@@ -1,0 +1,67 @@
+//! WGSL sources: each stage file with the shared modules it uses prepended (WGSL has no
+//! includes), and their validation by naga.
+
+/// A shared WGSL module: its path under `shaders/` and its text.
+type Source = (&'static str, &'static str);
+
+const TYPES: Source = ("shared/types.wgsl", include_str!("../../shaders/shared/types.wgsl"));
+const RNG: Source = ("shared/rng.wgsl", include_str!("../../shaders/shared/rng.wgsl"));
+const CAMERA: Source = ("shared/camera.wgsl", include_str!("../../shaders/shared/camera.wgsl"));
+const INTERSECT: Source = ("shared/intersect.wgsl", include_str!("../../shaders/shared/intersect.wgsl"));
+const BVH: Source = ("shared/bvh.wgsl", include_str!("../../shaders/shared/bvh.wgsl"));
+const SHADE: Source = ("shared/shade.wgsl", include_str!("../../shaders/shared/shade.wgsl"));
+const SAMPLING: Source = ("shared/sampling.wgsl", include_str!("../../shaders/shared/sampling.wgsl"));
+const TRACE: Source = ("trace.wgsl", include_str!("../../shaders/trace.wgsl"));
+const RECONSTRUCT: Source = ("reconstruct.wgsl", include_str!("../../shaders/reconstruct.wgsl"));
+
+/// A compute stage: its name and the modules that make up its source, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stage {
+    /// The stage's name (its file under `shaders/` without `.wgsl`).
+    pub name: &'static str,
+    modules: &'static [Source],
+}
+
+/// The trace stage (`shaders/trace.wgsl`).
+pub const TRACE_STAGE: Stage = Stage {
+    name: "trace",
+    modules: &[TYPES, RNG, CAMERA, INTERSECT, BVH, SHADE, SAMPLING, TRACE],
+};
+
+/// The reconstruction stage (`shaders/reconstruct.wgsl`).
+pub const RECONSTRUCT_STAGE: Stage = Stage {
+    name: "reconstruct",
+    modules: &[TYPES, RECONSTRUCT],
+};
+
+/// Every stage.
+pub const STAGES: [Stage; 2] = [TRACE_STAGE, RECONSTRUCT_STAGE];
+
+impl Stage {
+    /// The complete WGSL source of the stage.
+    pub fn source(&self) -> String {
+        let mut out = String::new();
+        for (path, text) in self.modules {
+            out.push_str("// ---- ");
+            out.push_str(path);
+            out.push_str(" ----\n");
+            out.push_str(text);
+            out.push('\n');
+        }
+        out
+    }
+
+    /// Parse and validate the stage with naga; the error names the module and line.
+    pub fn validate(&self) -> Result<naga::Module, String> {
+        let source = self.source();
+        let module = naga::front::wgsl::parse_str(&source)
+            .map_err(|e| format!("{}: {}", self.name, e.emit_to_string(&source)))?;
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .map_err(|e| format!("{}: {}", self.name, e.emit_to_string(&source)))?;
+        Ok(module)
+    }
+}

@@ -1,0 +1,23 @@
+//! strahl: a Whitted-style raytracer whose work runs in WGSL compute shaders through
+//! wgpu, with a CPU twin of every stage over the same flat buffers.
+//!
+//! The pipeline: [`scene`] loads and checks a scene file, [`buffers`] builds the
+//! two-level [`bvh`] and packs everything into the Pod [`types`], the trace and
+//! reconstruction stages run on the GPU ([`gpu`]) or the CPU ([`cpu`]) tile by tile
+//! ([`render`]), and [`output`] writes the image.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod buffers;
+pub mod bvh;
+pub mod cpu;
+pub mod error;
+pub mod film;
+pub mod gpu;
+pub mod output;
+pub mod render;
+pub mod scene;
+pub mod types;
+
+pub use error::{Error, Result};

@@ -1,0 +1,215 @@
+//! The strahl command line.
+
+use anyhow::Context as _;
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use strahl::buffers::{AccelOptions, SceneBuffers};
+use strahl::bvh::SplitMethod;
+use strahl::cpu::Traversal;
+use strahl::gpu::{GpuContext, GpuRenderer};
+use strahl::output::{self, AtomicFile, Format};
+use strahl::render::{self, CpuRenderer, Film, RenderOptions, TileRenderer, Window};
+use strahl::scene::{self, Scene};
+
+#[derive(Parser)]
+#[command(name = "strahl", version, about = "A GPU compute raytracer (wgpu, WGSL) with a CPU twin")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file to an image (.png, .exr or .hdr).
+    Render(RenderArgs),
+    /// List the GPU adapters wgpu finds (name, backend, type).
+    Info,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum BackendChoice {
+    /// The GPU, falling back to the CPU with a warning when no adapter exists.
+    Auto,
+    /// The GPU only.
+    Gpu,
+    /// The CPU reference path.
+    Cpu,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum BvhChoice {
+    /// Binned surface area heuristic.
+    Sah,
+    /// The report's median split.
+    Median,
+    /// No BVH: every primitive for every ray (CPU only).
+    None,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// The output image; the format follows the extension.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Where to render.
+    #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+    backend: BackendChoice,
+    /// Image width (overrides the scene file).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height (overrides the scene file).
+    #[arg(long)]
+    height: Option<u32>,
+    /// How the BVH is built.
+    #[arg(long, value_enum, default_value_t = BvhChoice::Sah)]
+    bvh: BvhChoice,
+    /// Side of the square tiles rendered per dispatch, in pixels.
+    #[arg(long, default_value_t = RenderOptions::default().tile_size)]
+    tile_size: u32,
+    /// Most samples per pixel in one dispatch.
+    #[arg(long, default_value_t = RenderOptions::default().batch_spp)]
+    batch_spp: u32,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    env_logger_init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render_command(args),
+        Command::Info => info_command(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Print warnings (`log::warn!`) to stderr without a logging crate.
+fn env_logger_init() {
+    struct Stderr;
+    impl log::Log for Stderr {
+        fn enabled(&self, m: &log::Metadata) -> bool {
+            m.level() <= log::Level::Warn && m.target().starts_with("strahl")
+        }
+        fn log(&self, r: &log::Record) {
+            if self.enabled(r.metadata()) {
+                eprintln!("warning: {}", r.args());
+            }
+        }
+        fn flush(&self) {}
+    }
+    static LOGGER: Stderr = Stderr;
+    let _ = log::set_logger(&LOGGER).map(|()| log::set_max_level(log::LevelFilter::Warn));
+}
+
+fn info_command() -> anyhow::Result<()> {
+    let adapters = strahl::gpu::adapters();
+    if adapters.is_empty() {
+        println!("no GPU adapters found (`--backend cpu` renders on the CPU)");
+    }
+    for a in adapters {
+        println!("{}", strahl::gpu::describe(&a));
+    }
+    Ok(())
+}
+
+fn render_command(args: RenderArgs) -> anyhow::Result<()> {
+    let format = Format::from_path(&args.output)?;
+    let mut scene = Scene::load(&args.scene)?;
+    let width = args.width.unwrap_or(scene.image.width);
+    let height = args.height.unwrap_or(scene.image.height);
+    scene::check_image_size(width, height).map_err(|m| strahl::Error::Argument {
+        flag: "--width/--height".into(),
+        message: m,
+    })?;
+    scene.image.width = width;
+    scene.image.height = height;
+    if args.bvh == BvhChoice::None && args.backend != BackendChoice::Cpu {
+        anyhow::bail!("--bvh none needs --backend cpu");
+    }
+    // Fail on an unwritable output before any work.
+    let file = AtomicFile::create(&args.output)?;
+
+    let mut accel = AccelOptions::default();
+    if args.bvh == BvhChoice::Median {
+        accel.blas.method = SplitMethod::Median;
+        accel.tlas.method = SplitMethod::Median;
+    }
+    let buffers = SceneBuffers::build(&scene, &accel)?;
+    let params = render::params(
+        &scene,
+        &buffers,
+        width,
+        height,
+        scene.image.max_depth,
+        &scene.sampling,
+    );
+    let options = RenderOptions {
+        tile_size: args.tile_size,
+        batch_spp: args.batch_spp,
+    };
+    let traversal = if args.bvh == BvhChoice::None {
+        Traversal::BruteForce
+    } else {
+        Traversal::Bvh
+    };
+
+    let gpu = match args.backend {
+        BackendChoice::Cpu => None,
+        BackendChoice::Gpu => Some(GpuContext::new()?),
+        BackendChoice::Auto => match GpuContext::new() {
+            Ok(ctx) => Some(ctx),
+            Err(e) => {
+                eprintln!("warning: {e}; rendering on the CPU");
+                None
+            }
+        },
+    };
+    let (mut renderer, options): (Box<dyn TileRenderer + '_>, RenderOptions) = match gpu {
+        Some(ctx) => {
+            let (r, o) = GpuRenderer::new(ctx, &buffers, &params, &options)?;
+            (Box::new(r), o)
+        }
+        None => (Box::new(CpuRenderer::new(&buffers, &params, traversal)), options),
+    };
+    let image = Window::full(width, height);
+    let mut film = Film::new(image);
+    let stats = render::render(
+        renderer.as_mut(),
+        width,
+        height,
+        &image,
+        &scene.sampling,
+        0,
+        &options,
+        &mut |_| {},
+        &mut |tile, pixels| {
+            film.put(tile, pixels);
+            Ok(())
+        },
+    )?;
+    output::write_rgb(file, format, width, height, &film.radiance())
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    if !args.quiet {
+        println!(
+            "{}x{}, {} spp, {}: {:.3} s, {:.1} Mrays/s -> {}",
+            width,
+            height,
+            scene.sampling.spp,
+            renderer.device_name(),
+            stats.seconds,
+            stats.mrays_per_second(),
+            args.output.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,345 @@
+//! OBJ meshes and their MTL materials, read with tobj and checked before use.
+
+use super::{MaterialDesc, Mesh};
+use crate::error::{Error, Location, Result};
+use glam::{Vec2, Vec3};
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+/// Most vertices or triangles one OBJ file may hold.
+pub const MAX_OBJ_ELEMENTS: usize = 1 << 28;
+
+/// A material read from an MTL file, with its texture paths resolved.
+#[derive(Clone, Debug)]
+pub struct MtlMaterial {
+    /// `newmtl` name.
+    pub name: String,
+    /// The material, in scene terms.
+    pub desc: MaterialDesc,
+}
+
+/// An OBJ file as loaded: one mesh (all groups merged, triangulated) in its own space,
+/// with per-triangle indices into `materials` (or `None` for faces without `usemtl`).
+#[derive(Clone, Debug)]
+pub struct ObjFile {
+    /// The triangles.
+    pub mesh: Mesh,
+    /// Per-triangle index into `materials`.
+    pub triangle_materials: Vec<Option<usize>>,
+    /// The MTL materials.
+    pub materials: Vec<MtlMaterial>,
+}
+
+/// Load an OBJ file (and its MTL files, resolved against the OBJ's folder).
+///
+/// A missing or unreadable MTL file is repaired by using the scene's material (a warning
+/// is logged); faces with out-of-range indices, non-finite coordinates and other
+/// malformed records are refused with the file and line.
+pub fn load(path: &Path) -> Result<ObjFile> {
+    let text = std::fs::read(path).map_err(|e| Error::read(path, e))?;
+    let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let mut reader = BufReader::new(text.as_slice());
+    let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
+        let full = folder.join(mtl_path);
+        match std::fs::File::open(&full) {
+            Ok(f) => tobj::load_mtl_buf(&mut BufReader::new(f)),
+            Err(e) => {
+                log::warn!(
+                    "{}: material library {} not loaded ({e}); using the scene's material",
+                    path.display(),
+                    full.display()
+                );
+                Ok((Vec::new(), Default::default()))
+            }
+        }
+    })
+    .map_err(|e| {
+        let line = locate_error(&text, &e);
+        Error::Parse {
+            location: Location {
+                path: path.to_path_buf(),
+                line,
+                column: None,
+            },
+            message: format!("malformed OBJ: {e}"),
+        }
+    })?;
+    let materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            log::warn!(
+                "{}: material library not loaded ({e}); using the scene's material",
+                path.display()
+            );
+            Vec::new()
+        }
+    };
+
+    let mut mesh = Mesh {
+        source: path.to_path_buf(),
+        ..Default::default()
+    };
+    let mut triangle_materials = Vec::new();
+    for model in &models {
+        let m = &model.mesh;
+        let base = mesh.positions.len() as u64;
+        let vertex_count = m.positions.len() / 3;
+        if base as usize + vertex_count > MAX_OBJ_ELEMENTS
+            || mesh.triangles.len() + m.indices.len() / 3 > MAX_OBJ_ELEMENTS
+        {
+            return Err(Error::invalid(
+                Location::file(path),
+                "mesh",
+                format!("more than {MAX_OBJ_ELEMENTS} vertices or triangles"),
+            ));
+        }
+        for (k, p) in m.positions.chunks_exact(3).enumerate() {
+            let v = Vec3::new(p[0], p[1], p[2]);
+            if !v.is_finite() {
+                return Err(Error::Parse {
+                    location: Location {
+                        path: path.to_path_buf(),
+                        line: nth_record_line(&text, "v", base as usize + k),
+                        column: None,
+                    },
+                    message: format!("vertex {} has a non-finite coordinate", base as usize + k + 1),
+                });
+            }
+            mesh.positions.push(v);
+        }
+        let has_normals = m.normals.len() == m.positions.len();
+        let has_uvs = m.texcoords.len() / 2 == vertex_count;
+        for k in 0..vertex_count {
+            let n = if has_normals {
+                Vec3::new(m.normals[3 * k], m.normals[3 * k + 1], m.normals[3 * k + 2])
+            } else {
+                Vec3::ZERO
+            };
+            // Non-finite or zero normals fall back to the face normal.
+            mesh.normals
+                .push(if n.is_finite() { n } else { Vec3::ZERO });
+            let uv = if has_uvs {
+                Vec2::new(m.texcoords[2 * k], m.texcoords[2 * k + 1])
+            } else {
+                Vec2::ZERO
+            };
+            mesh.uvs.push(if uv.is_finite() { uv } else { Vec2::ZERO });
+        }
+        mesh.has_normals |= has_normals;
+        mesh.has_uvs |= has_uvs;
+        for tri in m.indices.chunks_exact(3) {
+            let idx = [tri[0], tri[1], tri[2]];
+            if idx.iter().any(|&i| i as usize >= vertex_count) {
+                return Err(Error::Parse {
+                    location: Location::file(path),
+                    message: "a face refers to a vertex that does not exist".into(),
+                });
+            }
+            mesh.triangles.push(idx.map(|i| (base as u32) + i));
+            triangle_materials.push(m.material_id.filter(|&id| id < materials.len()));
+        }
+    }
+    if mesh.triangles.is_empty() {
+        return Err(Error::Parse {
+            location: Location::file(path),
+            message: "the OBJ file has no faces".into(),
+        });
+    }
+    let materials = materials
+        .iter()
+        .map(|m| MtlMaterial {
+            name: m.name.clone(),
+            desc: mtl_to_desc(m, path.parent().unwrap_or(Path::new(""))),
+        })
+        .collect();
+    Ok(ObjFile {
+        mesh,
+        triangle_materials,
+        materials,
+    })
+}
+
+/// Map an MTL material to scene material keys: Ka, Kd, Ks, Ns, map_Kd, bump/map_Bump,
+/// d/Tr and Ni.
+fn mtl_to_desc(m: &tobj::Material, folder: &Path) -> MaterialDesc {
+    let finite3 = |v: Option<[f32; 3]>| v.filter(|v| v.iter().all(|x| x.is_finite()));
+    let finite = |v: Option<f32>| v.filter(|x| x.is_finite());
+    let mut desc = MaterialDesc::default();
+    if let Some(kd) = finite3(m.diffuse) {
+        desc.diffuse = Vec3::from(kd);
+        desc.ambient = desc.diffuse;
+    }
+    if let Some(ka) = finite3(m.ambient) {
+        // Many exporters write Ka 1 1 1 or 0 0 0 meaning "unused"; take it as given.
+        desc.ambient = Vec3::from(ka);
+    }
+    if let Some(ks) = finite3(m.specular) {
+        desc.specular = Vec3::from(ks);
+    }
+    if let Some(ns) = finite(m.shininess) {
+        desc.shininess = ns.max(0.0);
+    }
+    let mut transparency = finite(m.dissolve).map(|d| 1.0 - d.clamp(0.0, 1.0));
+    if transparency.is_none() {
+        transparency = m
+            .unknown_param
+            .get("Tr")
+            .and_then(|t| t.trim().parse::<f32>().ok())
+            .filter(|t| t.is_finite())
+            .map(|t| t.clamp(0.0, 1.0));
+    }
+    desc.transparency = transparency.unwrap_or(0.0);
+    if let Some(ni) = finite(m.optical_density).filter(|&n| n > 0.0) {
+        desc.ior = ni;
+    }
+    if let Some(tex) = &m.diffuse_texture {
+        desc.texture = Some(folder.join(map_file_name(tex).0));
+    }
+    if let Some(bump) = &m.normal_texture {
+        let (file, strength) = map_file_name(bump);
+        desc.bump = Some(folder.join(file));
+        if let Some(s) = strength {
+            desc.bump_strength = s;
+        }
+    }
+    desc
+}
+
+/// The file name of an MTL map statement (the last word, after options such as
+/// `-bm 0.5`), and the `-bm` multiplier when given.
+fn map_file_name(statement: &str) -> (PathBuf, Option<f32>) {
+    let words: Vec<&str> = statement.split_whitespace().collect();
+    let strength = words
+        .iter()
+        .position(|w| *w == "-bm")
+        .and_then(|i| words.get(i + 1))
+        .and_then(|s| s.parse::<f32>().ok())
+        .filter(|s| s.is_finite());
+    let file = words.last().copied().unwrap_or(statement);
+    (PathBuf::from(file), strength)
+}
+
+/// The 1-based line of the `n`-th (0-based) record starting with `keyword`.
+fn nth_record_line(text: &[u8], keyword: &str, n: usize) -> Option<usize> {
+    let mut seen = 0;
+    for (line_no, line) in text.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(line);
+        if line.split_whitespace().next() == Some(keyword) {
+            if seen == n {
+                return Some(line_no + 1);
+            }
+            seen += 1;
+        }
+    }
+    None
+}
+
+/// Find the line that tobj's error is about, by re-reading the records of that kind.
+fn locate_error(text: &[u8], error: &tobj::LoadError) -> Option<usize> {
+    use tobj::LoadError as E;
+    let keywords: &[&str] = match error {
+        E::PositionParseError | E::ScalingByZeroError | E::ColorParseError => &["v"],
+        E::NormalParseError => &["vn"],
+        E::TexcoordParseError => &["vt"],
+        E::FaceParseError
+        | E::InvalidPolygon
+        | E::FaceVertexOutOfBounds
+        | E::FaceTexCoordOutOfBounds
+        | E::FaceNormalOutOfBounds
+        | E::FaceColorOutOfBounds => &["f"],
+        E::InvalidObjectName => &["o", "g"],
+        E::MaterialParseError => &["usemtl", "mtllib"],
+        _ => return None,
+    };
+    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    for (line_no, raw) in text.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(raw);
+        let mut words = line.split_whitespace();
+        let Some(first) = words.next() else { continue };
+        let rest: Vec<&str> = words.collect();
+        let bad = match first {
+            "v" => {
+                v += 1;
+                keywords.contains(&"v") && !parses_floats(&rest, 3, 7)
+            }
+            "vt" => {
+                vt += 1;
+                keywords.contains(&"vt") && !parses_floats(&rest, 1, 3)
+            }
+            "vn" => {
+                vn += 1;
+                keywords.contains(&"vn") && !parses_floats(&rest, 3, 3)
+            }
+            "f" if keywords.contains(&"f") => !face_ok(&rest, v, vt, vn),
+            k if keywords.contains(&k) => rest.is_empty(),
+            _ => false,
+        };
+        if bad {
+            return Some(line_no + 1);
+        }
+    }
+    None
+}
+
+fn parses_floats(words: &[&str], min: usize, max: usize) -> bool {
+    (min..=max).contains(&words.len()) && words.iter().all(|w| w.parse::<f32>().is_ok())
+}
+
+/// Whether an `f` record's corners all refer to existing elements (1-based, or negative
+/// relative to the end so far).
+fn face_ok(corners: &[&str], v: i64, vt: i64, vn: i64) -> bool {
+    if corners.len() < 3 {
+        return false;
+    }
+    corners.iter().all(|corner| {
+        let parts: Vec<&str> = corner.split('/').collect();
+        if parts.is_empty() || parts.len() > 3 {
+            return false;
+        }
+        let counts = [v, vt, vn];
+        parts.iter().enumerate().all(|(k, p)| {
+            if p.is_empty() {
+                return k > 0;
+            }
+            match p.parse::<i64>() {
+                Ok(i) if i > 0 => i <= counts[k],
+                Ok(i) if i < 0 => -i <= counts[k],
+                _ => false,
+            }
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn map_statements_take_the_last_word_and_bm() {
+        let (f, s) = map_file_name("-bm 0.25 bricks_height.png");
+        assert_eq!(f, PathBuf::from("bricks_height.png"));
+        assert_eq!(s, Some(0.25));
+        assert_eq!(map_file_name("wood.png"), (PathBuf::from("wood.png"), None));
+    }
+
+    #[test]
+    fn faces_are_located() {
+        let text = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n";
+        assert_eq!(
+            locate_error(text, &tobj::LoadError::FaceVertexOutOfBounds),
+            Some(5)
+        );
+        let text = b"v 0 0 0\nv 1 x 0\n";
+        assert_eq!(
+            locate_error(text, &tobj::LoadError::PositionParseError),
+            Some(2)
+        );
+    }
+}

@@ -1,0 +1,84 @@
+//! Image textures and height maps, decoded to RGBA8 words for the texel buffer.
+
+use crate::error::{Error, Location, Result};
+use std::path::{Path, PathBuf};
+
+/// Largest texture side accepted before an image is downscaled.
+pub const MAX_TEXTURE_SIDE: u32 = 8192;
+
+/// A decoded image: RGBA8 packed in one `u32` per texel (red in the low byte), row 0 at
+/// the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// The file it came from (or a generator's name).
+    pub source: PathBuf,
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Packed RGBA8 texels, row-major.
+    pub texels: Vec<u32>,
+    /// Whether the texels are sRGB-encoded colour (height maps are linear data).
+    pub srgb: bool,
+}
+
+impl Texture {
+    /// Load an image file; `srgb` marks colour textures, false is for height maps.
+    ///
+    /// Images with a side over [`MAX_TEXTURE_SIDE`] are downscaled to fit (a warning is
+    /// logged), so no texture exceeds what every GPU binding can hold.
+    pub fn load(path: &Path, srgb: bool, referenced_from: &Location) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|e| Error::Invalid {
+            location: referenced_from.clone(),
+            field: "texture".into(),
+            message: format!("cannot read {}: {e}", path.display()),
+        })?;
+        let image = image::load_from_memory(&bytes).map_err(|e| Error::Invalid {
+            location: referenced_from.clone(),
+            field: "texture".into(),
+            message: format!("{} is not a readable image: {e}", path.display()),
+        })?;
+        let mut image = image.to_rgba8();
+        if image.width() == 0 || image.height() == 0 {
+            return Err(Error::invalid(
+                referenced_from.clone(),
+                "texture",
+                format!("{} has no pixels", path.display()),
+            ));
+        }
+        if image.width() > MAX_TEXTURE_SIDE || image.height() > MAX_TEXTURE_SIDE {
+            let scale = MAX_TEXTURE_SIDE as f64 / image.width().max(image.height()) as f64;
+            let w = ((image.width() as f64 * scale) as u32).max(1);
+            let h = ((image.height() as f64 * scale) as u32).max(1);
+            log::warn!(
+                "{}: {}x{} texture downscaled to {w}x{h}",
+                path.display(),
+                image.width(),
+                image.height()
+            );
+            image = image::imageops::resize(&image, w, h, image::imageops::FilterType::Triangle);
+        }
+        Ok(Self::from_rgba8(
+            path.to_path_buf(),
+            image.width(),
+            image.height(),
+            image.as_raw(),
+            srgb,
+        ))
+    }
+
+    /// Build a texture from RGBA8 bytes.
+    pub fn from_rgba8(source: PathBuf, width: u32, height: u32, rgba: &[u8], srgb: bool) -> Self {
+        let texels = rgba
+            .chunks_exact(4)
+            .map(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]))
+            .collect();
+        Self {
+            source,
+            width,
+            height,
+            texels,
+            srgb,
+        }
+    }
+}
