@@ -137,7 +137,12 @@ impl SceneBuffers {
                         min: Vec3::new(-1.0, -1.0, 0.0),
                         max: Vec3::ONE,
                     };
-                    (OBJECT_CYLINDER, flags, Some(transform_box(m, &canonical)), None)
+                    (
+                        OBJECT_CYLINDER,
+                        flags,
+                        Some(transform_box(m, &canonical)),
+                        None,
+                    )
                 }
                 Shape::Quad => {
                     let canonical = Aabb {
@@ -149,7 +154,12 @@ impl SceneBuffers {
                 Shape::Plane => (OBJECT_PLANE, 0, None, None),
                 Shape::Instance { mesh } => {
                     let b = blas_of_mesh[mesh].expect("instanced meshes have a BLAS");
-                    (OBJECT_MESH, 0, Some(transform_box(m, &blas_box(b))), Some(b))
+                    (
+                        OBJECT_MESH,
+                        0,
+                        Some(transform_box(m, &blas_box(b))),
+                        Some(b),
+                    )
                 }
             };
             let mut obj = object(kind, m, material, 0, flags);
@@ -163,7 +173,22 @@ impl SceneBuffers {
             .filter(|&i| objects[i].1.is_some())
             .collect();
         let boxes: Vec<Aabb> = bounded.iter().map(|&i| objects[i].1.unwrap()).collect();
+        if boxes.len() > 1 << (options.tlas.max_depth - 1) {
+            return Err(crate::Error::invalid(
+                crate::error::Location::file(&scene.path),
+                "objects",
+                format!(
+                    "{} objects are more than the top-level BVH holds ({})",
+                    boxes.len(),
+                    1u64 << (options.tlas.max_depth - 1)
+                ),
+            ));
+        }
         let tlas = bvh::build(&boxes, &options.tlas);
+        assert!(
+            tlas.nodes.iter().all(|n| n.prim_count <= 1),
+            "top-level leaves hold one object"
+        );
         let tlas_size = tlas.nodes.len() as u32;
 
         // Node buffer: top level, then every bottom level at its offset.
@@ -185,7 +210,11 @@ impl SceneBuffers {
             }
             o
         };
-        out.objects = tlas.indices.iter().map(|&k| place(bounded[k as usize])).collect();
+        out.objects = tlas
+            .indices
+            .iter()
+            .map(|&k| place(bounded[k as usize]))
+            .collect();
         out.tlas_size = tlas_size;
         out.unbounded_first = out.objects.len() as u32;
         for i in (0..objects.len()).filter(|&i| objects[i].1.is_none()) {
@@ -228,17 +257,13 @@ impl SceneBuffers {
         let with_vertices = mesh.has_normals || mesh.has_uvs;
         let vertex_base = self.vertices.len() as u32;
         if with_vertices {
-            self.vertices.extend(
-                mesh.normals
-                    .iter()
-                    .zip(&mesh.uvs)
-                    .map(|(n, uv)| Vertex {
-                        normal: n.to_array(),
-                        u: uv.x,
-                        v: uv.y,
-                        ..Default::default()
-                    }),
-            );
+            self.vertices
+                .extend(mesh.normals.iter().zip(&mesh.uvs).map(|(n, uv)| Vertex {
+                    normal: n.to_array(),
+                    u: uv.x,
+                    v: uv.y,
+                    ..Default::default()
+                }));
         }
         self.triangles.reserve(bvh.indices.len());
         self.shading.reserve(bvh.indices.len());

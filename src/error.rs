@@ -51,12 +51,12 @@ impl fmt::Display for Location {
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A file could not be read.
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read: {error}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A file could not be written.
     #[error("{}: cannot write: {message}", path.display())]
@@ -99,15 +99,19 @@ pub enum Error {
 
 impl Error {
     /// A read error for `path`.
-    pub fn read(path: &Path, source: std::io::Error) -> Self {
+    pub fn read(path: &Path, error: std::io::Error) -> Self {
         Self::Read {
             path: path.to_path_buf(),
-            source,
+            error,
         }
     }
 
     /// An invalid-value error at `location` for `field`.
-    pub fn invalid(location: Location, field: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn invalid(
+        location: Location,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         Self::Invalid {
             location,
             field: field.into(),

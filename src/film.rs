@@ -21,8 +21,14 @@ pub enum SamplerKind {
 
 impl SamplerKind {
     /// The names accepted in scene files and on the command line.
-    pub const NAMES: [&'static str; 6] =
-        ["center", "random", "stratified", "poisson", "halton", "sobol"];
+    pub const NAMES: [&'static str; 6] = [
+        "center",
+        "random",
+        "stratified",
+        "poisson",
+        "halton",
+        "sobol",
+    ];
     /// Every sampler, in the order of [`Self::NAMES`].
     pub const ALL: [SamplerKind; 6] = [
         Self::Center,

@@ -13,7 +13,11 @@ use strahl::render::{self, CpuRenderer, Film, RenderOptions, TileRenderer, Windo
 use strahl::scene::{self, Scene};
 
 #[derive(Parser)]
-#[command(name = "strahl", version, about = "A GPU compute raytracer (wgpu, WGSL) with a CPU twin")]
+#[command(
+    name = "strahl",
+    version,
+    about = "A GPU compute raytracer (wgpu, WGSL) with a CPU twin"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -25,6 +29,11 @@ enum Command {
     Render(RenderArgs),
     /// List the GPU adapters wgpu finds (name, backend, type).
     Info,
+    /// Write the project's procedural assets (meshes, textures) into a folder.
+    Assets {
+        /// The folder (created if missing).
+        dir: PathBuf,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -78,11 +87,13 @@ struct RenderArgs {
 }
 
 fn main() -> ExitCode {
+    quiet_headless_vulkan_layers();
     env_logger_init();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render_command(args),
         Command::Info => info_command(),
+        Command::Assets { dir } => assets_command(&dir),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -90,6 +101,19 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }
+    }
+}
+
+/// On a headless machine (no `XDG_RUNTIME_DIR`), Mesa's implicit device-select Vulkan
+/// layer prints "error: XDG_RUNTIME_DIR is invalid" twice while probing for a Wayland
+/// compositor; strahl chooses its adapter itself, so the layer is switched off there.
+fn quiet_headless_vulkan_layers() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        // SAFETY: called first thing in `main`, before any other thread exists, so no
+        // other code can be reading the environment concurrently.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
 }
 
@@ -122,9 +146,33 @@ fn info_command() -> anyhow::Result<()> {
     Ok(())
 }
 
+fn assets_command(dir: &std::path::Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    for mesh in strahl::assets::meshes() {
+        let path = dir.join(mesh.name);
+        let mut file = AtomicFile::create(&path)?;
+        std::io::Write::write_all(file.writer(), mesh.text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+        file.commit()?;
+        println!("{} ({} triangles)", path.display(), mesh.triangles);
+    }
+    Ok(())
+}
+
 fn render_command(args: RenderArgs) -> anyhow::Result<()> {
     let format = Format::from_path(&args.output)?;
     let mut scene = Scene::load(&args.scene)?;
+    for (flag, value) in [("--width", args.width), ("--height", args.height)] {
+        if let Some(v) = value {
+            if v == 0 || v > scene::MAX_IMAGE_SIDE {
+                return Err(strahl::Error::Argument {
+                    flag: flag.into(),
+                    message: format!("must be from 1 to {} (got {v})", scene::MAX_IMAGE_SIDE),
+                }
+                .into());
+            }
+        }
+    }
     let width = args.width.unwrap_or(scene.image.width);
     let height = args.height.unwrap_or(scene.image.height);
     scene::check_image_size(width, height).map_err(|m| strahl::Error::Argument {
@@ -174,12 +222,15 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
             }
         },
     };
-    let (mut renderer, options): (Box<dyn TileRenderer + '_>, RenderOptions) = match gpu {
+    let (mut renderer, options): (Box<dyn TileRenderer + '_>, RenderOptions) = match &gpu {
         Some(ctx) => {
             let (r, o) = GpuRenderer::new(ctx, &buffers, &params, &options)?;
             (Box::new(r), o)
         }
-        None => (Box::new(CpuRenderer::new(&buffers, &params, traversal)), options),
+        None => (
+            Box::new(CpuRenderer::new(&buffers, &params, traversal)),
+            options,
+        ),
     };
     let image = Window::full(width, height);
     let mut film = Film::new(image);

@@ -32,9 +32,7 @@ impl Format {
             "hdr" => Ok(Self::Hdr),
             _ => Err(Error::Write {
                 path: path.to_path_buf(),
-                message: format!(
-                    "unknown image format `.{ext}` (use .png, .exr or .hdr)"
-                ),
+                message: format!("unknown image format `.{ext}` (use .png, .exr or .hdr)"),
             }),
         }
     }
@@ -117,14 +115,17 @@ impl Drop for AtomicFile {
 
 /// Encode linear RGB as 8-bit sRGB bytes.
 pub fn to_srgb8(pixels: &[[f32; 3]]) -> Vec<u8> {
-    pixels
-        .iter()
-        .flat_map(|p| p.map(linear_to_srgb8))
-        .collect()
+    pixels.iter().flat_map(|p| p.map(linear_to_srgb8)).collect()
 }
 
 /// Write a linear RGB image to an already created [`AtomicFile`] in `format`, then commit.
-pub fn write_rgb(mut file: AtomicFile, format: Format, width: u32, height: u32, pixels: &[[f32; 3]]) -> Result<()> {
+pub fn write_rgb(
+    mut file: AtomicFile,
+    format: Format,
+    width: u32,
+    height: u32,
+    pixels: &[[f32; 3]],
+) -> Result<()> {
     let path = file.path().to_path_buf();
     let err = |e: image::ImageError| Error::Write {
         path: path.clone(),
@@ -134,8 +135,14 @@ pub fn write_rgb(mut file: AtomicFile, format: Format, width: u32, height: u32, 
         Format::Png => {
             let bytes = to_srgb8(pixels);
             let encoder = image::codecs::png::PngEncoder::new(file.writer());
-            image::ImageEncoder::write_image(encoder, &bytes, width, height, image::ExtendedColorType::Rgb8)
-                .map_err(err)?;
+            image::ImageEncoder::write_image(
+                encoder,
+                &bytes,
+                width,
+                height,
+                image::ExtendedColorType::Rgb8,
+            )
+            .map_err(err)?;
         }
         Format::Exr => {
             let data: Vec<f32> = pixels.iter().flatten().copied().collect();

@@ -235,7 +235,10 @@ impl RenderStats {
 }
 
 /// Render `window` tile by tile; each finished tile goes to `sink` with its window.
-#[expect(clippy::too_many_arguments, reason = "the render loop's inputs are all distinct")]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the render loop's inputs are all distinct"
+)]
 pub fn render(
     renderer: &mut dyn TileRenderer,
     width: u32,
@@ -286,7 +289,8 @@ impl Film {
     pub fn put(&mut self, tile: &Window, pixels: &[FilmPixel]) {
         for row in 0..tile.height {
             let src = (row * tile.width) as usize;
-            let dst = ((tile.y - self.window.y + row) * self.window.width + (tile.x - self.window.x)) as usize;
+            let dst = ((tile.y - self.window.y + row) * self.window.width
+                + (tile.x - self.window.x)) as usize;
             self.pixels[dst..dst + tile.width as usize]
                 .copy_from_slice(&pixels[src..src + tile.width as usize]);
         }
@@ -358,4 +362,72 @@ mod tests {
         assert_eq!(filter_reach(1.5), 1);
         assert_eq!(filter_reach(2.0), 2);
     }
+}
+
+/// Where a render runs.
+#[derive(Clone, Copy)]
+pub enum Backend<'a> {
+    /// On a GPU device.
+    Gpu(&'a crate::gpu::GpuContext),
+    /// On the CPU twin.
+    Cpu(Traversal),
+}
+
+/// Render a whole scene at its own size and sampling: build the buffers, run every tile
+/// and return the film, the stats and the device's name.
+pub fn render_scene(
+    scene: &Scene,
+    accel: &crate::buffers::AccelOptions,
+    backend: Backend,
+    options: &RenderOptions,
+) -> Result<(Film, RenderStats, String)> {
+    let buffers = SceneBuffers::build(scene, accel)?;
+    let (width, height) = (scene.image.width, scene.image.height);
+    let params = params(
+        scene,
+        &buffers,
+        width,
+        height,
+        scene.image.max_depth,
+        &scene.sampling,
+    );
+    let image = Window::full(width, height);
+    let mut film = Film::new(image);
+    let mut sink = |tile: &Window, pixels: &[FilmPixel]| {
+        film.put(tile, pixels);
+        Ok(())
+    };
+    let (stats, device) = match backend {
+        Backend::Gpu(ctx) => {
+            let (mut r, options) = crate::gpu::GpuRenderer::new(ctx, &buffers, &params, options)?;
+            let stats = render(
+                &mut r,
+                width,
+                height,
+                &image,
+                &scene.sampling,
+                0,
+                &options,
+                &mut |_| {},
+                &mut sink,
+            )?;
+            (stats, r.device_name())
+        }
+        Backend::Cpu(traversal) => {
+            let mut r = CpuRenderer::new(&buffers, &params, traversal);
+            let stats = render(
+                &mut r,
+                width,
+                height,
+                &image,
+                &scene.sampling,
+                0,
+                options,
+                &mut |_| {},
+                &mut sink,
+            )?;
+            (stats, r.device_name())
+        }
+    };
+    Ok((film, stats, device))
 }

@@ -110,7 +110,14 @@ impl Context<'_> {
         if n <= 1 || depth >= self.options.max_depth {
             return leaf();
         }
+        // Near the depth bound, split evenly so that leaves stay small: a balanced
+        // subtree over n primitives needs ceil(log2(n / max_leaf)) more levels.
+        let levels_needed = (n.div_ceil(max_leaf) as u32)
+            .next_power_of_two()
+            .trailing_zeros();
+        let balanced = depth + levels_needed + 1 >= self.options.max_depth;
         let split = match self.options.method {
+            _ if balanced && n > max_leaf => Some(self.median_split(indices, &centroid_bounds)),
             SplitMethod::Sah => self.sah_split(indices, &bounds, &centroid_bounds),
             SplitMethod::Median => {
                 if n <= max_leaf {
@@ -359,5 +366,25 @@ mod tests {
         };
         let bvh = build(&boxes, &options);
         assert!(bvh.depth() <= 5);
+    }
+
+    #[test]
+    fn leaves_stay_small_when_the_depth_bound_allows() {
+        // 4096 boxes in leaves of one need depth 12; a bound of 14 must still give
+        // single-primitive leaves, even for inputs SAH would split unevenly.
+        let mut boxes = random_boxes(4096, 5);
+        for (i, b) in boxes.iter_mut().enumerate() {
+            let s = 0.5f32.powi((i % 20) as i32);
+            b.min *= s;
+            b.max *= s;
+        }
+        let options = BuildOptions {
+            max_leaf_size: 1,
+            max_depth: 14,
+            ..Default::default()
+        };
+        let bvh = build(&boxes, &options);
+        assert!(bvh.depth() <= 14);
+        check_tree(&bvh, &boxes, 1);
     }
 }

@@ -81,7 +81,14 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
     let mut d = dir;
     let mut inv_d = safe_inverse(dir);
     let root = &nodes[0];
-    if box_entry(root.aabb_min.into(), root.aabb_max.into(), o, inv_d, result.hit.t) == T_INF {
+    if box_entry(
+        root.aabb_min.into(),
+        root.aabb_max.into(),
+        o,
+        inv_d,
+        result.hit.t,
+    ) == T_INF
+    {
         return result;
     }
     let mut stack = [0u32; STACK_SIZE];
@@ -96,8 +103,20 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
             let l = node.left_first;
             let left = &nodes[l as usize];
             let right = &nodes[l as usize + 1];
-            let tl = box_entry(left.aabb_min.into(), left.aabb_max.into(), o, inv_d, result.hit.t);
-            let tr = box_entry(right.aabb_min.into(), right.aabb_max.into(), o, inv_d, result.hit.t);
+            let tl = box_entry(
+                left.aabb_min.into(),
+                left.aabb_max.into(),
+                o,
+                inv_d,
+                result.hit.t,
+            );
+            let tr = box_entry(
+                right.aabb_min.into(),
+                right.aabb_max.into(),
+                o,
+                inv_d,
+                result.hit.t,
+            );
             if tl != T_INF || tr != T_INF {
                 if tl <= tr {
                     index = l;
@@ -212,7 +231,11 @@ pub fn traverse_brute_force(
                     result.transmittance = 0.0;
                     return result;
                 }
-                let m = if obj.material != NO_MATERIAL { obj.material } else { tri.material };
+                let m = if obj.material != NO_MATERIAL {
+                    obj.material
+                } else {
+                    tri.material
+                };
                 result.transmittance *= scene.materials[m as usize].transparency;
                 if result.transmittance == 0.0 {
                     return result;

@@ -116,8 +116,16 @@ pub fn analytic_crossings(kind: u32, flags: u32, o: Vec3, d: Vec3) -> Crossings 
             );
             let z0 = o.z + r.x * d.z;
             let z1 = o.z + r.y * d.z;
-            c.t.x = if (0.0..=1.0).contains(&z0) { r.x } else { T_INF };
-            c.t.y = if (0.0..=1.0).contains(&z1) { r.y } else { T_INF };
+            c.t.x = if (0.0..=1.0).contains(&z0) {
+                r.x
+            } else {
+                T_INF
+            };
+            c.t.y = if (0.0..=1.0).contains(&z1) {
+                r.y
+            } else {
+                T_INF
+            };
             if flags & OBJECT_FLAG_CAPS != 0 && d.z != 0.0 {
                 let tb = -o.z / d.z;
                 let tt = (1.0 - o.z) / d.z;
@@ -128,18 +136,14 @@ pub fn analytic_crossings(kind: u32, flags: u32, o: Vec3, d: Vec3) -> Crossings 
                 c.part = [PART_SURFACE, PART_SURFACE, PART_CAP_BASE, PART_CAP_TOP];
             }
         }
-        OBJECT_QUAD => {
-            if d.z != 0.0 {
-                let t = -o.z / d.z;
-                let p = o.truncate() + t * d.truncate();
-                let inside = p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0;
-                c.t.x = if inside { t } else { T_INF };
-            }
+        OBJECT_QUAD if d.z != 0.0 => {
+            let t = -o.z / d.z;
+            let p = o.truncate() + t * d.truncate();
+            let inside = p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0;
+            c.t.x = if inside { t } else { T_INF };
         }
-        OBJECT_PLANE => {
-            if d.z != 0.0 {
-                c.t.x = -o.z / d.z;
-            }
+        OBJECT_PLANE if d.z != 0.0 => {
+            c.t.x = -o.z / d.z;
         }
         _ => {}
     }
@@ -201,18 +205,41 @@ mod tests {
 
     #[test]
     fn box_entry_handles_axis_parallel_rays() {
-        let t = box_entry(Vec3::ZERO, Vec3::ONE, Vec3::new(0.5, 0.5, -1.0), safe_inverse(Vec3::Z), T_INF);
+        let t = box_entry(
+            Vec3::ZERO,
+            Vec3::ONE,
+            Vec3::new(0.5, 0.5, -1.0),
+            safe_inverse(Vec3::Z),
+            T_INF,
+        );
         assert_eq!(t, 1.0);
-        let t = box_entry(Vec3::ZERO, Vec3::ONE, Vec3::new(1.5, 0.5, -1.0), safe_inverse(Vec3::Z), T_INF);
+        let t = box_entry(
+            Vec3::ZERO,
+            Vec3::ONE,
+            Vec3::new(1.5, 0.5, -1.0),
+            safe_inverse(Vec3::Z),
+            T_INF,
+        );
         assert_eq!(t, T_INF);
         // Inside the box the entry is 0.
-        let t = box_entry(Vec3::ZERO, Vec3::ONE, Vec3::splat(0.5), safe_inverse(Vec3::X), T_INF);
+        let t = box_entry(
+            Vec3::ZERO,
+            Vec3::ONE,
+            Vec3::splat(0.5),
+            safe_inverse(Vec3::X),
+            T_INF,
+        );
         assert_eq!(t, 0.0);
     }
 
     #[test]
     fn cylinder_side_and_caps() {
-        let c = analytic_crossings(OBJECT_CYLINDER, OBJECT_FLAG_CAPS, Vec3::new(0.0, 0.0, -1.0), Vec3::Z);
+        let c = analytic_crossings(
+            OBJECT_CYLINDER,
+            OBJECT_FLAG_CAPS,
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::Z,
+        );
         assert_eq!(c.t.x, T_INF);
         assert_eq!(c.t.z, 1.0);
         assert_eq!(c.t.w, 2.0);

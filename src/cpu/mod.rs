@@ -139,9 +139,11 @@ pub fn trace_tile(scene: &SceneView, tile: &Tile) -> (Vec<Sample>, DispatchCount
 /// Run the reconstruction stage over a tile's output window, adding to `film`.
 pub fn reconstruct_tile(params: &Params, tile: &Tile, samples: &[Sample], film: &mut [FilmPixel]) {
     let w = tile.out_size[0] as usize;
-    film.par_chunks_mut(w.max(1)).enumerate().for_each(|(y, row)| {
-        for (x, px) in row.iter_mut().enumerate() {
-            reconstruct::reconstruct_pixel(params, tile, samples, x as u32, y as u32, px);
-        }
-    });
+    film.par_chunks_mut(w.max(1))
+        .enumerate()
+        .for_each(|(y, row)| {
+            for (x, px) in row.iter_mut().enumerate() {
+                reconstruct::reconstruct_pixel(params, tile, samples, x as u32, y as u32, px);
+            }
+        });
 }

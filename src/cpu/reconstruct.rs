@@ -38,7 +38,14 @@ pub fn filter_1d(params: &Params, x: f32) -> f32 {
 
 /// Reconstruct pixel (id_x, id_y) of the tile's output window from the batch's samples
 /// (laid out as the trace stage writes them) and add it to `film`.
-pub fn reconstruct_pixel(params: &Params, tile: &Tile, samples: &[Sample], id_x: u32, id_y: u32, film: &mut FilmPixel) {
+pub fn reconstruct_pixel(
+    params: &Params,
+    tile: &Tile,
+    samples: &[Sample],
+    id_x: u32,
+    id_y: u32,
+    film: &mut FilmPixel,
+) {
     let px = (tile.out_origin[0] + id_x) as i32;
     let py = (tile.out_origin[1] + id_y) as i32;
     let cx = px as f32 + 0.5;
@@ -51,7 +58,8 @@ pub fn reconstruct_pixel(params: &Params, tile: &Tile, samples: &[Sample], id_x:
     let mut sum = [0.0f32; 4];
     for qy in y0..=y1 {
         for qx in x0..=x1 {
-            let base = (qy as u32 - tile.trace_origin[1]) * tile.trace_size[0] + (qx as u32 - tile.trace_origin[0]);
+            let base = (qy as u32 - tile.trace_origin[1]) * tile.trace_size[0]
+                + (qx as u32 - tile.trace_origin[0]);
             for s in 0..tile.sample_count {
                 let smp = &samples[(base * tile.sample_count + s) as usize];
                 let w = filter_1d(params, smp.x - cx) * filter_1d(params, smp.y - cy);

@@ -58,7 +58,12 @@ pub fn texel(scene: &SceneView, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
     let yi = ((y % h) + h) % h;
     let c = unpack4x8unorm(scene.texels[(info.offset + (yi * w + xi) as u32) as usize]);
     if info.flags & TEXTURE_SRGB != 0 {
-        Vec4::new(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w)
+        Vec4::new(
+            srgb_to_linear(c.x),
+            srgb_to_linear(c.y),
+            srgb_to_linear(c.z),
+            c.w,
+        )
     } else {
         c
     }
@@ -135,7 +140,14 @@ pub fn analytic_frame(kind: u32, part: u32, p: Vec3) -> AnalyticFrame {
 }
 
 /// Tilt the normal by the height map's gradient along the tangent frame.
-pub fn bump_normal(scene: &SceneView, n: Vec3, uv: Vec2, dpdu: Vec3, dpdv: Vec3, mat: &Material) -> Vec3 {
+pub fn bump_normal(
+    scene: &SceneView,
+    n: Vec3,
+    uv: Vec2,
+    dpdu: Vec3,
+    dpdv: Vec3,
+    mat: &Material,
+) -> Vec3 {
     let info = &scene.textures[mat.bump as usize];
     let du = Vec2::new(1.0 / info.width as f32, 0.0);
     let dv = Vec2::new(0.0, 1.0 / info.height as f32);
@@ -175,7 +187,9 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
             let a = &scene.vertices[sh.vertex0 as usize];
             let b = &scene.vertices[sh.vertex1 as usize];
             let c = &scene.vertices[sh.vertex2 as usize];
-            let n = w * Vec3::from(a.normal) + hit.u * Vec3::from(b.normal) + hit.v * Vec3::from(c.normal);
+            let n = w * Vec3::from(a.normal)
+                + hit.u * Vec3::from(b.normal)
+                + hit.v * Vec3::from(c.normal);
             if n.dot(n) > 0.0 {
                 ns_obj = n;
             }
@@ -191,7 +205,11 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
             dpdu = (duv2.y * e1 - duv1.y * e2) / det;
             dpdv = (duv1.x * e2 - duv2.x * e1) / det;
         }
-        material = if obj.material != NO_MATERIAL { obj.material } else { tri.material };
+        material = if obj.material != NO_MATERIAL {
+            obj.material
+        } else {
+            tri.material
+        };
     } else {
         let p = to_object_point(obj, ray.origin) + hit.t * to_object_vector(obj, ray.dir);
         let f = analytic_frame(obj.kind, hit.part, p);
@@ -235,7 +253,13 @@ pub fn offset_origin(p: Vec3, n: Vec3) -> Vec3 {
 }
 
 /// The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
-pub fn shade_local(scene: &SceneView, s: &Surface, dir: Vec3, mat: &Material, counts: &mut RayCounts) -> Vec3 {
+pub fn shade_local(
+    scene: &SceneView,
+    s: &Surface,
+    dir: Vec3,
+    mat: &Material,
+    counts: &mut RayCounts,
+) -> Vec3 {
     let p = scene.params;
     let mut ambient = Vec3::from(mat.ambient);
     let mut diffuse = Vec3::from(mat.diffuse);

@@ -101,7 +101,14 @@ pub fn trace_radiance(scene: &SceneView, primary: Ray, counts: &mut RayCounts) -
 }
 
 /// Trace one pixel's samples of a tile's batch into `out` (`tile.sample_count` of them).
-pub fn trace_pixel(scene: &SceneView, tile: &Tile, px: u32, py: u32, out: &mut [Sample], counts: &mut RayCounts) {
+pub fn trace_pixel(
+    scene: &SceneView,
+    tile: &Tile,
+    px: u32,
+    py: u32,
+    out: &mut [Sample],
+    counts: &mut RayCounts,
+) {
     for (s, sample) in out.iter_mut().enumerate() {
         let offset = sample_offset(scene, px, py, tile.sample_first + s as u32);
         let x = px as f32 + offset.x;

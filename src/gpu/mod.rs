@@ -20,21 +20,47 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     /// What the adapter is.
     pub info: wgpu::AdapterInfo,
+    /// The stages' pipelines, compiled on first use.
+    pipelines: std::sync::OnceLock<Pipelines>,
 }
 
-/// The instance, honouring `WGPU_BACKEND` (and wgpu's other environment variables).
-fn instance() -> wgpu::Instance {
-    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+/// The compiled pipelines of every stage.
+pub struct Pipelines {
+    /// `shaders/trace.wgsl`.
+    pub trace: pipeline::StagePipeline,
+    /// `shaders/reconstruct.wgsl`.
+    pub reconstruct: pipeline::StagePipeline,
 }
 
-/// Every adapter the instance finds (honouring `WGPU_BACKEND`).
+/// The backends to try: `WGPU_BACKEND` when set, else the primary ones (Vulkan, Metal,
+/// DX12), then GL when those find nothing.
+fn backend_choices() -> Vec<wgpu::Backends> {
+    match wgpu::Backends::from_env() {
+        Some(b) => vec![b],
+        None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::GL],
+    }
+}
+
+fn instance(backends: wgpu::Backends) -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    desc.backends = backends;
+    wgpu::Instance::new(desc)
+}
+
+/// Every adapter found (honouring `WGPU_BACKEND`), with the instance that found it.
+fn all_adapters() -> Vec<wgpu::Adapter> {
+    for backends in backend_choices() {
+        let found = pollster::block_on(instance(backends).enumerate_adapters(backends));
+        if !found.is_empty() {
+            return found;
+        }
+    }
+    Vec::new()
+}
+
+/// Every adapter wgpu finds (honouring `WGPU_BACKEND`).
 pub fn adapters() -> Vec<wgpu::AdapterInfo> {
-    let instance = instance();
-    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
-    pollster::block_on(instance.enumerate_adapters(backends))
-        .iter()
-        .map(|a| a.get_info())
-        .collect()
+    all_adapters().iter().map(|a| a.get_info()).collect()
 }
 
 /// One line describing an adapter: name, backend, type.
@@ -46,26 +72,47 @@ impl GpuContext {
     /// Open the adapter named by `WGPU_ADAPTER_NAME` (a case-insensitive substring), or
     /// the default one, with the adapter's own limits.
     pub fn new() -> Result<Self> {
-        let instance = instance();
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) => {
-                let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
-                let all = pollster::block_on(instance.enumerate_adapters(backends));
+                let all = all_adapters();
                 let names: Vec<String> = all.iter().map(|a| a.get_info().name).collect();
                 all.into_iter()
-                    .find(|a| a.get_info().name.to_lowercase().contains(&wanted.to_lowercase()))
+                    .find(|a| {
+                        a.get_info()
+                            .name
+                            .to_lowercase()
+                            .contains(&wanted.to_lowercase())
+                    })
                     .ok_or_else(|| {
                         Error::Gpu(format!(
                             "no adapter matches WGPU_ADAPTER_NAME={wanted:?} (found: {})",
-                            if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                            if names.is_empty() {
+                                "none".to_string()
+                            } else {
+                                names.join(", ")
+                            }
                         ))
                     })?
             }
-            Err(_) => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance),
-                ..Default::default()
-            }))
-            .map_err(|e| Error::Gpu(format!("no GPU adapter found ({e})")))?,
+            Err(_) => {
+                let options = wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::from_env()
+                        .unwrap_or(wgpu::PowerPreference::HighPerformance),
+                    ..Default::default()
+                };
+                let mut found = None;
+                let mut last_error = String::from("no backend available");
+                for backends in backend_choices() {
+                    match pollster::block_on(instance(backends).request_adapter(&options)) {
+                        Ok(a) => {
+                            found = Some(a);
+                            break;
+                        }
+                        Err(e) => last_error = e.to_string(),
+                    }
+                }
+                found.ok_or_else(|| Error::Gpu(format!("no GPU adapter found ({last_error})")))?
+            }
         };
         let info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -80,11 +127,24 @@ impl GpuContext {
             device,
             queue,
             info,
+            pipelines: std::sync::OnceLock::new(),
+        })
+    }
+
+    /// The stages' pipelines (compiled once per device; the driver may compile again on
+    /// the first dispatch).
+    pub fn pipelines(&self) -> &Pipelines {
+        self.pipelines.get_or_init(|| Pipelines {
+            trace: trace::pipeline(&self.device),
+            reconstruct: reconstruct::pipeline(&self.device),
         })
     }
 
     /// Largest storage buffer binding, in bytes.
     pub fn max_binding(&self) -> u64 {
-        (self.device.limits().max_storage_buffer_binding_size as u64).min(self.device.limits().max_buffer_size)
+        let limits = self.device.limits();
+        limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
     }
 }

@@ -45,7 +45,11 @@ pub struct StagePipeline {
 
 impl StagePipeline {
     /// Compile a stage with explicit bindings.
-    pub fn new(device: &wgpu::Device, stage: super::shaders::Stage, bindings: &[(u32, Kind)]) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        stage: super::shaders::Stage,
+        bindings: &[(u32, Kind)],
+    ) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(stage.name),
             source: wgpu::ShaderSource::Wgsl(stage.source().into()),
@@ -88,7 +92,12 @@ impl StagePipeline {
     }
 
     /// Record a dispatch covering `size` invocations in workgroups of 8x8.
-    pub fn dispatch(&self, encoder: &mut wgpu::CommandEncoder, bind_group: &wgpu::BindGroup, size: [u32; 2]) {
+    pub fn dispatch(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        bind_group: &wgpu::BindGroup,
+        size: [u32; 2],
+    ) {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: None,
             timestamp_writes: None,
@@ -98,4 +107,3 @@ impl StagePipeline {
         pass.dispatch_workgroups(size[0].div_ceil(WORKGROUP), size[1].div_ceil(WORKGROUP), 1);
     }
 }
-

@@ -1,8 +1,8 @@
 //! The reconstruction stage's pipeline. Twin of `src/cpu/reconstruct.rs`; shader
 //! `shaders/reconstruct.wgsl`.
 
-use super::shaders::RECONSTRUCT_STAGE;
 use super::pipeline::{Kind, StagePipeline};
+use super::shaders::RECONSTRUCT_STAGE;
 
 /// Bindings of the reconstruction stage: params, tile, samples, film.
 const BINDINGS: [(u32, Kind); 4] = [

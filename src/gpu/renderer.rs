@@ -2,8 +2,6 @@
 //! sample batch (trace, then reconstruct into the film), then one readback.
 
 use super::GpuContext;
-use super::pipeline::StagePipeline;
-use super::{reconstruct, trace};
 use crate::buffers::SceneBuffers;
 use crate::cpu::DispatchCounts;
 use crate::error::{Error, Result};
@@ -13,10 +11,8 @@ use bytemuck::Pod;
 use wgpu::util::DeviceExt;
 
 /// The device-side scene and the per-tile working buffers.
-pub struct GpuRenderer {
-    ctx: GpuContext,
-    trace: StagePipeline,
-    reconstruct: StagePipeline,
+pub struct GpuRenderer<'a> {
+    ctx: &'a GpuContext,
     trace_group: wgpu::BindGroup,
     reconstruct_group: wgpu::BindGroup,
     tile: wgpu::Buffer,
@@ -30,13 +26,13 @@ pub struct GpuRenderer {
 /// Bytes of the four ray counters.
 const COUNTER_BYTES: u64 = 16;
 
-impl GpuRenderer {
+impl<'a> GpuRenderer<'a> {
     /// Upload a scene and compile both stages.
     ///
     /// The sample buffer holds one batch of the largest trace window; batches are capped
     /// so that it stays within the device's binding limit.
     pub fn new(
-        ctx: GpuContext,
+        ctx: &'a GpuContext,
         buffers: &SceneBuffers,
         params: &Params,
         options: &RenderOptions,
@@ -54,11 +50,13 @@ impl GpuRenderer {
                     max_binding >> 20
                 )));
             }
-            Ok(device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: data,
-                usage: wgpu::BufferUsages::STORAGE,
-            }))
+            Ok(
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: data,
+                    usage: wgpu::BufferUsages::STORAGE,
+                }),
+            )
         };
         let nodes = storage("BVH nodes", &non_empty(&buffers.nodes))?;
         let triangles = storage("triangles", &non_empty(&buffers.triangles))?;
@@ -101,13 +99,17 @@ impl GpuRenderer {
         let film = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("film"),
             size: film_bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let counters = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("counters"),
             size: COUNTER_BYTES,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
@@ -117,9 +119,8 @@ impl GpuRenderer {
             mapped_at_creation: false,
         });
 
-        let trace = trace::pipeline(device);
-        let reconstruct = reconstruct::pipeline(device);
-        let trace_group = trace.bind_group(
+        let pipelines = ctx.pipelines();
+        let trace_group = pipelines.trace.bind_group(
             device,
             &[
                 &params_buffer,
@@ -137,17 +138,19 @@ impl GpuRenderer {
                 &counters,
             ],
         );
-        let reconstruct_group = reconstruct.bind_group(device, &[&params_buffer, &tile, &samples, &film]);
+        let reconstruct_group = pipelines
+            .reconstruct
+            .bind_group(device, &[&params_buffer, &tile, &samples, &film]);
         if let Some(e) = pollster::block_on(validation.pop()) {
             return Err(Error::Gpu(format!("setting up the render failed: {e}")));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("out of GPU memory while uploading the scene: {e}")));
+            return Err(Error::Gpu(format!(
+                "out of GPU memory while uploading the scene: {e}"
+            )));
         }
         let renderer = Self {
             ctx,
-            trace,
-            reconstruct,
             trace_group,
             reconstruct_group,
             tile,
@@ -162,7 +165,7 @@ impl GpuRenderer {
 
     /// The device in use.
     pub fn context(&self) -> &GpuContext {
-        &self.ctx
+        self.ctx
     }
 
     fn wait(&self) -> Result<()> {
@@ -184,7 +187,7 @@ fn non_empty<T: Pod + Default>(data: &[T]) -> Vec<u8> {
     }
 }
 
-impl TileRenderer for GpuRenderer {
+impl TileRenderer for GpuRenderer<'_> {
     fn render_tile(
         &mut self,
         out: &Window,
@@ -192,7 +195,10 @@ impl TileRenderer for GpuRenderer {
         batches: &[(u32, u32)],
         progress: &mut dyn FnMut(u64),
     ) -> Result<(Vec<FilmPixel>, DispatchCounts)> {
-        assert!(out.pixels() <= self.max_tile_pixels, "tile larger than planned");
+        assert!(
+            out.pixels() <= self.max_tile_pixels,
+            "tile larger than planned"
+        );
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
         let film_bytes = out.pixels() * size_of::<FilmPixel>() as u64;
@@ -206,13 +212,24 @@ impl TileRenderer for GpuRenderer {
                 encoder.clear_buffer(&self.film, 0, Some(film_bytes));
                 encoder.clear_buffer(&self.counters, 0, None);
             }
-            self.trace
+            let pipelines = self.ctx.pipelines();
+            pipelines
+                .trace
                 .dispatch(&mut encoder, &self.trace_group, [trace.width, trace.height]);
-            self.reconstruct
-                .dispatch(&mut encoder, &self.reconstruct_group, [out.width, out.height]);
+            pipelines.reconstruct.dispatch(
+                &mut encoder,
+                &self.reconstruct_group,
+                [out.width, out.height],
+            );
             if i + 1 == batches.len() {
                 encoder.copy_buffer_to_buffer(&self.film, 0, &self.readback, 0, film_bytes);
-                encoder.copy_buffer_to_buffer(&self.counters, 0, &self.readback, film_bytes, COUNTER_BYTES);
+                encoder.copy_buffer_to_buffer(
+                    &self.counters,
+                    0,
+                    &self.readback,
+                    film_bytes,
+                    COUNTER_BYTES,
+                );
             }
             queue.submit([encoder.finish()]);
             if batches.len() > 1 {

@@ -4,15 +4,39 @@
 /// A shared WGSL module: its path under `shaders/` and its text.
 type Source = (&'static str, &'static str);
 
-const TYPES: Source = ("shared/types.wgsl", include_str!("../../shaders/shared/types.wgsl"));
-const RNG: Source = ("shared/rng.wgsl", include_str!("../../shaders/shared/rng.wgsl"));
-const CAMERA: Source = ("shared/camera.wgsl", include_str!("../../shaders/shared/camera.wgsl"));
-const INTERSECT: Source = ("shared/intersect.wgsl", include_str!("../../shaders/shared/intersect.wgsl"));
-const BVH: Source = ("shared/bvh.wgsl", include_str!("../../shaders/shared/bvh.wgsl"));
-const SHADE: Source = ("shared/shade.wgsl", include_str!("../../shaders/shared/shade.wgsl"));
-const SAMPLING: Source = ("shared/sampling.wgsl", include_str!("../../shaders/shared/sampling.wgsl"));
+const TYPES: Source = (
+    "shared/types.wgsl",
+    include_str!("../../shaders/shared/types.wgsl"),
+);
+const RNG: Source = (
+    "shared/rng.wgsl",
+    include_str!("../../shaders/shared/rng.wgsl"),
+);
+const CAMERA: Source = (
+    "shared/camera.wgsl",
+    include_str!("../../shaders/shared/camera.wgsl"),
+);
+const INTERSECT: Source = (
+    "shared/intersect.wgsl",
+    include_str!("../../shaders/shared/intersect.wgsl"),
+);
+const BVH: Source = (
+    "shared/bvh.wgsl",
+    include_str!("../../shaders/shared/bvh.wgsl"),
+);
+const SHADE: Source = (
+    "shared/shade.wgsl",
+    include_str!("../../shaders/shared/shade.wgsl"),
+);
+const SAMPLING: Source = (
+    "shared/sampling.wgsl",
+    include_str!("../../shaders/shared/sampling.wgsl"),
+);
 const TRACE: Source = ("trace.wgsl", include_str!("../../shaders/trace.wgsl"));
-const RECONSTRUCT: Source = ("reconstruct.wgsl", include_str!("../../shaders/reconstruct.wgsl"));
+const RECONSTRUCT: Source = (
+    "reconstruct.wgsl",
+    include_str!("../../shaders/reconstruct.wgsl"),
+);
 
 /// A compute stage: its name and the modules that make up its source, in order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

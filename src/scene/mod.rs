@@ -260,10 +260,16 @@ impl Scene {
     /// relative file paths resolve against its folder.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self> {
         let file: SceneFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = e
+            let (mut line, mut column) = e
                 .span()
                 .map(|s| line_column(text, s.start))
                 .unwrap_or((0, 0));
+            // Errors about a key inside a table carry the table's span: find the key.
+            if let (Some(span), Some(key)) = (e.span(), e.message().split('`').nth(1)) {
+                if let Some(l) = key_line(text, span, key) {
+                    (line, column) = (l, 0);
+                }
+            }
             Error::Parse {
                 location: Location {
                     path: path.to_path_buf(),
@@ -294,8 +300,40 @@ impl Scene {
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |i| before.len() - i - 1)
+        + 1;
     (line, column)
+}
+
+/// The 1-based line of `key = ...` in the table whose header starts at byte `span.start`
+/// (up to the next table header).
+fn key_line(text: &str, span: Range<usize>, key: &str) -> Option<usize> {
+    let start = span.start.min(text.len());
+    let mut offset = start;
+    for (k, line) in text[start..].split_inclusive('\n').enumerate() {
+        let trimmed = line.trim_start();
+        if k > 0 && trimmed.starts_with('[') && !is_continuation(trimmed) {
+            // A new table begins: the key is not in this one.
+            return None;
+        }
+        if let Some(rest) = trimmed.strip_prefix(key) {
+            if rest.trim_start().starts_with('=') {
+                return Some(line_column(text, offset).0);
+            }
+        }
+        offset += line.len();
+    }
+    None
+}
+
+/// Whether a line starting with `[` continues a value (an array) rather than opening a
+/// table: table headers are `[name]` or `[[name]]` with a bare or quoted key.
+fn is_continuation(line: &str) -> bool {
+    let inner = line.trim_start_matches('[');
+    !inner
+        .starts_with(|c: char| c.is_alphanumeric() || c == '"' || c == '\'' || c == '_' || c == '-')
 }
 
 /// Turns a parsed [`SceneFile`] into a [`Scene`], checking every value.
@@ -330,8 +368,20 @@ impl<'a> Resolver<'a> {
         Location::line(self.path, line_column(self.text, span.start).0)
     }
 
-    fn invalid(&self, span: Range<usize>, field: impl Into<String>, msg: impl Into<String>) -> Error {
-        Error::invalid(self.at(span), field, msg)
+    /// An error about `field` (a key path such as `objects[2].radius`), located at the
+    /// line of its key inside the table at `span` (or the table's first line).
+    fn invalid(
+        &self,
+        span: Range<usize>,
+        field: impl Into<String>,
+        msg: impl Into<String>,
+    ) -> Error {
+        let field = field.into();
+        let key = field.rsplit('.').next().unwrap_or(&field);
+        let key = key.split('[').next().unwrap_or(key);
+        let line = key_line(self.text, span.clone(), key)
+            .unwrap_or_else(|| line_column(self.text, span.start).0);
+        Error::invalid(Location::line(self.path, line), field, msg)
     }
 
     fn resolve(mut self, file: SceneFile) -> Result<Scene> {
@@ -406,7 +456,11 @@ impl<'a> Resolver<'a> {
                     let r = self.positive(span.clone(), &field("radius"), *radius)?;
                     let axis = t - b;
                     if axis.length_squared() == 0.0 {
-                        return Err(self.invalid(span, field("top"), "equals `base`: the cylinder has no height"));
+                        return Err(self.invalid(
+                            span,
+                            field("top"),
+                            "equals `base`: the cylinder has no height",
+                        ));
                     }
                     let (u, w) = axis.normalize().any_orthonormal_pair();
                     let frame = Mat4::from_cols(
@@ -428,7 +482,11 @@ impl<'a> Resolver<'a> {
                     let v = self.vec3(span.clone(), &field("edge_v"), *edge_v)?;
                     let n = u.cross(v);
                     if n.length_squared() <= f32::MIN_POSITIVE {
-                        return Err(self.invalid(span, field("edge_v"), "is parallel to `edge_u` (or one is zero): the quad has no area"));
+                        return Err(self.invalid(
+                            span,
+                            field("edge_v"),
+                            "is parallel to `edge_u` (or one is zero): the quad has no area",
+                        ));
                     }
                     let frame = Mat4::from_cols(
                         u.extend(0.0),
@@ -449,13 +507,15 @@ impl<'a> Resolver<'a> {
                     let reference = if n.x.abs() < 0.9 { Vec3::X } else { Vec3::Z };
                     let u = (reference - n * n.dot(reference)).normalize();
                     let v = u.cross(n);
-                    let frame = Mat4::from_cols(u.extend(0.0), v.extend(0.0), n.extend(0.0), p.extend(1.0));
+                    let frame =
+                        Mat4::from_cols(u.extend(0.0), v.extend(0.0), n.extend(0.0), p.extend(1.0));
                     place(Shape::Plane, frame, false, &mut self);
                 }
                 ObjectSection::Triangle { vertices, .. } => {
                     let mut corners = [Vec3::ZERO; 3];
                     for (k, v) in vertices.iter().enumerate() {
-                        corners[k] = self.vec3(span.clone(), &field(&format!("vertices[{k}]")), *v)?;
+                        corners[k] =
+                            self.vec3(span.clone(), &field(&format!("vertices[{k}]")), *v)?;
                     }
                     let material = material.unwrap_or_else(|| self.default_material());
                     let tri = Mesh {
@@ -482,10 +542,18 @@ impl<'a> Resolver<'a> {
                         return Err(self.invalid(
                             span,
                             field("mesh"),
-                            format!("unknown mesh `{mesh}` (defined in [meshes]: {})", list_or_none(&known)),
+                            format!(
+                                "unknown mesh `{mesh}` (defined in [meshes]: {})",
+                                list_or_none(&known)
+                            ),
                         ));
                     };
-                    place(Shape::Instance { mesh: index }, Mat4::IDENTITY, true, &mut self);
+                    place(
+                        Shape::Instance { mesh: index },
+                        Mat4::IDENTITY,
+                        true,
+                        &mut self,
+                    );
                 }
             }
         }
@@ -514,10 +582,18 @@ impl<'a> Resolver<'a> {
         let loc = Location::file(self.path);
         let side = |v: i64, key: &str| -> Result<u32> {
             if v <= 0 {
-                return Err(Error::invalid(loc.clone(), format!("image.{key}"), format!("must be at least 1 (got {v})")));
+                return Err(Error::invalid(
+                    loc.clone(),
+                    format!("image.{key}"),
+                    format!("must be at least 1 (got {v})"),
+                ));
             }
             if v > MAX_IMAGE_SIDE as i64 {
-                return Err(Error::invalid(loc.clone(), format!("image.{key}"), format!("must be at most {MAX_IMAGE_SIDE} (got {v})")));
+                return Err(Error::invalid(
+                    loc.clone(),
+                    format!("image.{key}"),
+                    format!("must be at most {MAX_IMAGE_SIDE} (got {v})"),
+                ));
             }
             Ok(v as u32)
         };
@@ -527,12 +603,20 @@ impl<'a> Resolver<'a> {
         let color = |v: [f32; 3], key: &str| -> Result<Vec3> {
             let v = Vec3::from(v);
             if !v.is_finite() || v.min_element() < 0.0 {
-                return Err(Error::invalid(loc.clone(), format!("image.{key}"), format!("must be finite and not negative (got {v:?})")));
+                return Err(Error::invalid(
+                    loc.clone(),
+                    format!("image.{key}"),
+                    format!("must be finite and not negative (got {:?})", v.to_array()),
+                ));
             }
             Ok(v)
         };
         if !(0..=MAX_DEPTH as i64).contains(&s.max_depth) {
-            return Err(Error::invalid(loc.clone(), "image.max_depth", format!("must be from 0 to {MAX_DEPTH} (got {})", s.max_depth)));
+            return Err(Error::invalid(
+                loc.clone(),
+                "image.max_depth",
+                format!("must be from 0 to {MAX_DEPTH} (got {})", s.max_depth),
+            ));
         }
         Ok(ImageSettings {
             width,
@@ -548,19 +632,33 @@ impl<'a> Resolver<'a> {
         let look_at = self.vec3(span.clone(), "camera.look_at", c.look_at)?;
         let up = self.vec3(span.clone(), "camera.up", c.up)?;
         if !(c.fov.is_finite() && c.fov > 0.0 && c.fov < 180.0) {
-            return Err(self.invalid(span, "camera.fov", format!("must be between 0 and 180 degrees (got {})", c.fov)));
+            return Err(self.invalid(
+                span,
+                "camera.fov",
+                format!("must be between 0 and 180 degrees (got {})", c.fov),
+            ));
         }
         let m = self.transform(span.clone(), "camera.transform", &c.transform)?;
         let position_w = transform::point(&m, position);
         let forward = transform::vector(&m, look_at - position);
         let up = transform::vector(&m, up);
         if forward.length_squared() == 0.0 {
-            return Err(self.invalid(span, "camera.look_at", "equals `position`: the camera has no view direction"));
+            return Err(self.invalid(
+                span,
+                "camera.look_at",
+                "equals `position`: the camera has no view direction",
+            ));
         }
         let forward = forward.normalize();
         let right = forward.cross(up);
-        if right.length_squared() < 1e-12 * up.length_squared().max(1e-30) || up.length_squared() == 0.0 {
-            return Err(self.invalid(span, "camera.up", "is parallel to the view direction (or zero)"));
+        if right.length_squared() < 1e-12 * up.length_squared().max(1e-30)
+            || up.length_squared() == 0.0
+        {
+            return Err(self.invalid(
+                span,
+                "camera.up",
+                "is parallel to the view direction (or zero)",
+            ));
         }
         let up = right.normalize().cross(forward);
         Ok(Camera {
@@ -576,38 +674,70 @@ impl<'a> Resolver<'a> {
         let mut out = SamplingSettings::default();
         if let Some(name) = &s.sampler {
             out.sampler = SamplerKind::from_name(name).ok_or_else(|| {
-                Error::invalid(loc.clone(), "sampling.sampler", format!("unknown sampler `{name}` (one of {})", SamplerKind::NAMES.join(", ")))
+                Error::invalid(
+                    loc.clone(),
+                    "sampling.sampler",
+                    format!(
+                        "unknown sampler `{name}` (one of {})",
+                        SamplerKind::NAMES.join(", ")
+                    ),
+                )
             })?;
         }
         if let Some(name) = &s.filter {
             out.filter = FilterKind::from_name(name).ok_or_else(|| {
-                Error::invalid(loc.clone(), "sampling.filter", format!("unknown filter `{name}` (one of {})", FilterKind::NAMES.join(", ")))
+                Error::invalid(
+                    loc.clone(),
+                    "sampling.filter",
+                    format!(
+                        "unknown filter `{name}` (one of {})",
+                        FilterKind::NAMES.join(", ")
+                    ),
+                )
             })?;
         }
         if let Some(spp) = s.spp {
             out.spp = check_spp(spp).map_err(|m| Error::invalid(loc.clone(), "sampling.spp", m))?;
         }
         if let Some(r) = s.radius {
-            out.radius = check_radius(r).map_err(|m| Error::invalid(loc.clone(), "sampling.radius", m))?;
+            out.radius =
+                check_radius(r).map_err(|m| Error::invalid(loc.clone(), "sampling.radius", m))?;
         }
         if let Some(sigma) = s.sigma {
             if !(sigma.is_finite() && sigma > 0.0) {
-                return Err(Error::invalid(loc, "sampling.sigma", format!("must be positive (got {sigma})")));
+                return Err(Error::invalid(
+                    loc,
+                    "sampling.sigma",
+                    format!("must be positive (got {sigma})"),
+                ));
             }
             out.sigma = sigma;
         }
         if let Some(seed) = s.seed {
-            out.seed = u32::try_from(seed)
-                .map_err(|_| Error::invalid(loc.clone(), "sampling.seed", format!("must be from 0 to {} (got {seed})", u32::MAX)))?;
+            out.seed = u32::try_from(seed).map_err(|_| {
+                Error::invalid(
+                    loc.clone(),
+                    "sampling.seed",
+                    format!("must be from 0 to {} (got {seed})", u32::MAX),
+                )
+            })?;
         }
         if let Some([a, b]) = s.halton_bases {
             for (k, base) in [a, b].into_iter().enumerate() {
                 if !is_small_prime(base) {
-                    return Err(Error::invalid(loc.clone(), format!("sampling.halton_bases[{k}]"), format!("must be a prime below 100 (got {base})")));
+                    return Err(Error::invalid(
+                        loc.clone(),
+                        format!("sampling.halton_bases[{k}]"),
+                        format!("must be a prime below 100 (got {base})"),
+                    ));
                 }
             }
             if a == b {
-                return Err(Error::invalid(loc, "sampling.halton_bases", "the two bases must differ"));
+                return Err(Error::invalid(
+                    loc,
+                    "sampling.halton_bases",
+                    "the two bases must differ",
+                ));
             }
             out.halton_bases = [a as u32, b as u32];
         }
@@ -618,7 +748,12 @@ impl<'a> Resolver<'a> {
         Ok(out)
     }
 
-    fn material_desc(&mut self, span: Range<usize>, field: &str, m: &file::MaterialSection) -> Result<MaterialDesc> {
+    fn material_desc(
+        &mut self,
+        span: Range<usize>,
+        field: &str,
+        m: &file::MaterialSection,
+    ) -> Result<MaterialDesc> {
         let mut d = MaterialDesc::default();
         let color = |this: &Self, v: Option<[f32; 3]>, key: &str| -> Result<Option<Vec3>> {
             match v {
@@ -626,7 +761,11 @@ impl<'a> Resolver<'a> {
                 Some(v) => {
                     let v = this.vec3(span.clone(), &format!("{field}.{key}"), v)?;
                     if v.min_element() < 0.0 {
-                        return Err(this.invalid(span.clone(), format!("{field}.{key}"), format!("must not be negative (got {v:?})")));
+                        return Err(this.invalid(
+                            span.clone(),
+                            format!("{field}.{key}"),
+                            format!("must not be negative (got {:?})", v.to_array()),
+                        ));
                     }
                     Ok(Some(v))
                 }
@@ -642,14 +781,33 @@ impl<'a> Resolver<'a> {
         if let Some(specular) = color(self, m.specular, "specular")? {
             d.specular = specular;
         }
-        let scalar = |this: &Self, v: Option<f32>, key: &str, range: Range<f32>, closed: bool| -> Result<Option<f32>> {
+        let scalar = |this: &Self,
+                      v: Option<f32>,
+                      key: &str,
+                      range: Range<f32>,
+                      closed: bool|
+         -> Result<Option<f32>> {
             match v {
                 None => Ok(None),
                 Some(x) => {
-                    let ok = x.is_finite() && x >= range.start && (if closed { x <= range.end } else { x < range.end });
+                    let ok = x.is_finite()
+                        && x >= range.start
+                        && (if closed {
+                            x <= range.end
+                        } else {
+                            x < range.end
+                        });
                     if !ok {
-                        let upper = if range.end.is_infinite() { String::new() } else { format!(" and at most {}", range.end) };
-                        return Err(this.invalid(span.clone(), format!("{field}.{key}"), format!("must be at least {}{upper} (got {x})", range.start)));
+                        let upper = if range.end.is_infinite() {
+                            String::new()
+                        } else {
+                            format!(" and at most {}", range.end)
+                        };
+                        return Err(this.invalid(
+                            span.clone(),
+                            format!("{field}.{key}"),
+                            format!("must be at least {}{upper} (got {x})", range.start),
+                        ));
                     }
                     Ok(Some(x))
                 }
@@ -665,23 +823,42 @@ impl<'a> Resolver<'a> {
             d.transparency = t;
         }
         if d.reflect + d.transparency > 1.0 + 1e-6 {
-            return Err(self.invalid(span, format!("{field}.reflect"), format!("reflect + transparency must be at most 1 (got {} + {})", d.reflect, d.transparency)));
+            return Err(self.invalid(
+                span,
+                format!("{field}.reflect"),
+                format!(
+                    "reflect + transparency must be at most 1 (got {} + {})",
+                    d.reflect, d.transparency
+                ),
+            ));
         }
         if let Some(ior) = m.ior {
             if !(ior.is_finite() && ior > 0.0) {
-                return Err(self.invalid(span, format!("{field}.ior"), format!("must be positive (got {ior})")));
+                return Err(self.invalid(
+                    span,
+                    format!("{field}.ior"),
+                    format!("must be positive (got {ior})"),
+                ));
             }
             d.ior = ior;
         }
         if let Some(s) = m.bump_strength {
             if !s.is_finite() {
-                return Err(self.invalid(span, format!("{field}.bump_strength"), format!("must be finite (got {s})")));
+                return Err(self.invalid(
+                    span,
+                    format!("{field}.bump_strength"),
+                    format!("must be finite (got {s})"),
+                ));
             }
             d.bump_strength = s;
         }
         if let Some([su, sv]) = m.uv_scale {
             if !(su.is_finite() && sv.is_finite()) || su == 0.0 || sv == 0.0 {
-                return Err(self.invalid(span, format!("{field}.uv_scale"), format!("must be finite and not zero (got [{su}, {sv}])")));
+                return Err(self.invalid(
+                    span,
+                    format!("{field}.uv_scale"),
+                    format!("must be finite and not zero (got [{su}, {sv}])"),
+                ));
             }
             d.uv_scale = Vec2::new(su, sv);
         }
@@ -690,7 +867,12 @@ impl<'a> Resolver<'a> {
         Ok(d)
     }
 
-    fn add_material(&mut self, name: String, desc: MaterialDesc, span: Range<usize>) -> Result<u32> {
+    fn add_material(
+        &mut self,
+        name: String,
+        desc: MaterialDesc,
+        span: Range<usize>,
+    ) -> Result<u32> {
         let field = |k: &str| format!("materials.{name}.{k}");
         let location = self.at(span);
         let texture = match &desc.texture {
@@ -712,12 +894,20 @@ impl<'a> Resolver<'a> {
         Ok(index)
     }
 
-    fn texture(&mut self, path: &Path, srgb: bool, location: &Location, field: &str) -> Result<usize> {
+    fn texture(
+        &mut self,
+        path: &Path,
+        srgb: bool,
+        location: &Location,
+        field: &str,
+    ) -> Result<usize> {
         if let Some(&i) = self.texture_index.get(&(path.to_path_buf(), srgb)) {
             return Ok(i);
         }
         let texture = Texture::load(path, srgb, location).map_err(|e| match e {
-            Error::Invalid { location, message, .. } => Error::Invalid {
+            Error::Invalid {
+                location, message, ..
+            } => Error::Invalid {
                 location,
                 field: field.to_string(),
                 message,
@@ -739,7 +929,14 @@ impl<'a> Resolver<'a> {
                 .filter(|k| !k.contains(':'))
                 .collect();
             known.sort_unstable();
-            self.invalid(span, field, format!("unknown material `{name}` (defined: {})", list_or_none(&known)))
+            self.invalid(
+                span,
+                field,
+                format!(
+                    "unknown material `{name}` (defined: {})",
+                    list_or_none(&known)
+                ),
+            )
         })
     }
 
@@ -763,17 +960,29 @@ impl<'a> Resolver<'a> {
         let color = |this: &Self, c: [f32; 3]| -> Result<Vec3> {
             let c = this.vec3(span.clone(), &field("color"), c)?;
             if c.min_element() < 0.0 {
-                return Err(this.invalid(span.clone(), field("color"), format!("must not be negative (got {c:?})")));
+                return Err(this.invalid(
+                    span.clone(),
+                    field("color"),
+                    format!("must not be negative (got {:?})", c.to_array()),
+                ));
             }
             Ok(c)
         };
         match l {
-            file::LightSection::Point { position, color: c, falloff } => {
+            file::LightSection::Point {
+                position,
+                color: c,
+                falloff,
+            } => {
                 let inverse_square = match falloff.as_deref() {
                     None | Some("none") => false,
                     Some("inverse_square") => true,
                     Some(other) => {
-                        return Err(self.invalid(span, field("falloff"), format!("unknown falloff `{other}` (one of none, inverse_square)")));
+                        return Err(self.invalid(
+                            span,
+                            field("falloff"),
+                            format!("unknown falloff `{other}` (one of none, inverse_square)"),
+                        ));
                     }
                 };
                 Ok(Light::Point {
@@ -782,7 +991,10 @@ impl<'a> Resolver<'a> {
                     inverse_square,
                 })
             }
-            file::LightSection::Directional { direction, color: c } => {
+            file::LightSection::Directional {
+                direction,
+                color: c,
+            } => {
                 let d = self.vec3(span.clone(), &field("direction"), *direction)?;
                 if d.length_squared() == 0.0 {
                     return Err(self.invalid(span, field("direction"), "must not be zero"));
@@ -795,7 +1007,12 @@ impl<'a> Resolver<'a> {
         }
     }
 
-    fn transform(&self, span: Range<usize>, field: &str, steps: &[file::TransformStep]) -> Result<Mat4> {
+    fn transform(
+        &self,
+        span: Range<usize>,
+        field: &str,
+        steps: &[file::TransformStep],
+    ) -> Result<Mat4> {
         for (k, step) in steps.iter().enumerate() {
             let values: &[f32] = match step {
                 file::TransformStep::Scale(file::ScaleValue::Uniform(s)) => std::slice::from_ref(s),
@@ -805,12 +1022,20 @@ impl<'a> Resolver<'a> {
                 file::TransformStep::Matrix(m) => m,
             };
             if values.iter().any(|x| !x.is_finite()) {
-                return Err(self.invalid(span, format!("{field}[{k}]"), format!("must be finite (got {values:?})")));
+                return Err(self.invalid(
+                    span,
+                    format!("{field}[{k}]"),
+                    format!("must be finite (got {values:?})"),
+                ));
             }
         }
         let m = transform::compose(steps);
         if !transform::is_affine(&m) {
-            return Err(self.invalid(span, field, "the matrix's last row must be 0, 0, 0, 1 (projective placement is not supported)"));
+            return Err(self.invalid(
+                span,
+                field,
+                "the matrix's last row must be 0, 0, 0, 1 (projective placement is not supported)",
+            ));
         }
         if !transform::is_invertible(&m) {
             return Err(self.invalid(span, field, "the transform is singular (a scale of zero?)"));
@@ -821,7 +1046,11 @@ impl<'a> Resolver<'a> {
     fn vec3(&self, span: Range<usize>, field: &str, v: [f32; 3]) -> Result<Vec3> {
         let v = Vec3::from(v);
         if !v.is_finite() {
-            return Err(self.invalid(span, field, format!("must be finite (got {v:?})")));
+            return Err(self.invalid(
+                span,
+                field,
+                format!("must be finite (got {:?})", v.to_array()),
+            ));
         }
         Ok(v)
     }
@@ -834,7 +1063,12 @@ impl<'a> Resolver<'a> {
     }
 
     /// Load an OBJ once per path; its MTL materials join the scene as `file.obj:name`.
-    fn load_obj(&mut self, path: &Path, span: Range<usize>, field: &str) -> Result<(Mesh, Vec<u32>)> {
+    fn load_obj(
+        &mut self,
+        path: &Path,
+        span: Range<usize>,
+        field: &str,
+    ) -> Result<(Mesh, Vec<u32>)> {
         if let Some(cached) = self.obj_cache.get(path) {
             return Ok(cached.clone());
         }
@@ -842,7 +1076,10 @@ impl<'a> Resolver<'a> {
             return Err(self.invalid(span, field, format!("{} does not exist", path.display())));
         }
         let obj = obj::load(path)?;
-        let file_name = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+        let file_name = path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let mut mtl_index = Vec::with_capacity(obj.materials.len());
         for m in &obj.materials {
             let name = format!("{file_name}:{}", m.name);
@@ -863,20 +1100,49 @@ impl<'a> Resolver<'a> {
             .iter()
             .map(|m| m.map_or(default, |i| mtl_index[i]))
             .collect();
-        self.obj_cache.insert(path.to_path_buf(), (mesh.clone(), mtl_index.clone()));
+        self.obj_cache
+            .insert(path.to_path_buf(), (mesh.clone(), mtl_index.clone()));
         Ok((mesh, mtl_index))
     }
 }
 
 fn object_common(o: &ObjectSection) -> (Option<&str>, &[file::TransformStep]) {
     match o {
-        ObjectSection::Sphere { material, transform, .. }
-        | ObjectSection::Cylinder { material, transform, .. }
-        | ObjectSection::Quad { material, transform, .. }
-        | ObjectSection::Plane { material, transform, .. }
-        | ObjectSection::Triangle { material, transform, .. }
-        | ObjectSection::Mesh { material, transform, .. }
-        | ObjectSection::Instance { material, transform, .. } => (material.as_deref(), transform),
+        ObjectSection::Sphere {
+            material,
+            transform,
+            ..
+        }
+        | ObjectSection::Cylinder {
+            material,
+            transform,
+            ..
+        }
+        | ObjectSection::Quad {
+            material,
+            transform,
+            ..
+        }
+        | ObjectSection::Plane {
+            material,
+            transform,
+            ..
+        }
+        | ObjectSection::Triangle {
+            material,
+            transform,
+            ..
+        }
+        | ObjectSection::Mesh {
+            material,
+            transform,
+            ..
+        }
+        | ObjectSection::Instance {
+            material,
+            transform,
+            ..
+        } => (material.as_deref(), transform),
     }
 }
 
@@ -912,13 +1178,19 @@ fn is_small_prime(n: i64) -> bool {
 /// Check an image size against the limits; the message says which.
 pub fn check_image_size(width: u32, height: u32) -> Result<(), String> {
     if width == 0 || height == 0 {
-        return Err(format!("the image must have at least one pixel (got {width}x{height})"));
+        return Err(format!(
+            "the image must have at least one pixel (got {width}x{height})"
+        ));
     }
     if width > MAX_IMAGE_SIDE || height > MAX_IMAGE_SIDE {
-        return Err(format!("each side must be at most {MAX_IMAGE_SIDE} pixels (got {width}x{height})"));
+        return Err(format!(
+            "each side must be at most {MAX_IMAGE_SIDE} pixels (got {width}x{height})"
+        ));
     }
     if width as u64 * height as u64 > MAX_IMAGE_PIXELS {
-        return Err(format!("at most {MAX_IMAGE_PIXELS} pixels (got {width}x{height})"));
+        return Err(format!(
+            "at most {MAX_IMAGE_PIXELS} pixels (got {width}x{height})"
+        ));
     }
     Ok(())
 }

@@ -43,7 +43,6 @@ pub fn load(path: &Path) -> Result<ObjFile> {
         triangulate: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mut reader = BufReader::new(text.as_slice());
     let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
@@ -109,7 +108,10 @@ pub fn load(path: &Path) -> Result<ObjFile> {
                         line: nth_record_line(&text, "v", base as usize + k),
                         column: None,
                     },
-                    message: format!("vertex {} has a non-finite coordinate", base as usize + k + 1),
+                    message: format!(
+                        "vertex {} has a non-finite coordinate",
+                        base as usize + k + 1
+                    ),
                 });
             }
             mesh.positions.push(v);

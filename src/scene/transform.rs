@@ -58,7 +58,11 @@ pub fn normal(m: &Mat4, n: Vec3) -> Vec3 {
 
 /// The three rows of an affine matrix as `[f32; 4]`s, for the GPU's `Object`.
 pub fn affine_rows(m: &Mat4) -> [[f32; 4]; 3] {
-    [m.row(0).to_array(), m.row(1).to_array(), m.row(2).to_array()]
+    [
+        m.row(0).to_array(),
+        m.row(1).to_array(),
+        m.row(2).to_array(),
+    ]
 }
 
 #[cfg(test)]

@@ -1,0 +1,130 @@
+//! Helpers shared by the integration tests: the GPU (or a reasoned skip), rendering a
+//! scene on either backend, and declared image comparisons that leave evidence behind.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use strahl::buffers::AccelOptions;
+use strahl::cpu::Traversal;
+use strahl::gpu::GpuContext;
+use strahl::render::{Backend, RenderOptions, render_scene};
+use strahl::scene::Scene;
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The GPU shared by a test binary, or `None` (with the reason printed) when there is
+/// none. With `CI=true` a missing adapter fails the test instead.
+pub fn gpu() -> Option<&'static GpuContext> {
+    static GPU: OnceLock<Result<GpuContext, String>> = OnceLock::new();
+    match GPU.get_or_init(|| GpuContext::new().map_err(|e| e.to_string())) {
+        Ok(ctx) => Some(ctx),
+        Err(e) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+                panic!("CI=true but no GPU adapter: {e} (install mesa-vulkan-drivers)");
+            }
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    }
+}
+
+/// Load a scene from the repository (path relative to the root).
+pub fn scene(path: &str) -> Scene {
+    Scene::load(&root().join(path)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Linear RGB pixels of a render.
+pub struct Rendered {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f32; 3]>,
+}
+
+impl Rendered {
+    pub fn srgb8(&self) -> Vec<u8> {
+        strahl::output::to_srgb8(&self.pixels)
+    }
+}
+
+pub fn render(scene: &Scene, backend: Backend) -> Rendered {
+    render_with(scene, backend, &RenderOptions::default())
+}
+
+pub fn render_with(scene: &Scene, backend: Backend, options: &RenderOptions) -> Rendered {
+    let (film, _, _) = render_scene(scene, &AccelOptions::default(), backend, options)
+        .unwrap_or_else(|e| panic!("{e}"));
+    Rendered {
+        width: scene.image.width,
+        height: scene.image.height,
+        pixels: film.radiance(),
+    }
+}
+
+pub fn cpu(scene: &Scene) -> Rendered {
+    render(scene, Backend::Cpu(Traversal::Bvh))
+}
+
+/// Where failing tests leave their images.
+pub fn output_dir() -> PathBuf {
+    let dir = root().join("target").join("test-output");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn save_png(path: &Path, width: u32, height: u32, rgb8: &[u8]) {
+    image::save_buffer(path, rgb8, width, height, image::ExtendedColorType::Rgb8).unwrap();
+}
+
+/// Compare two renders' 8-bit sRGB images: the mean absolute difference must be at most
+/// `mean_bound` (in 1/255 units) and at least `fraction` of the pixels must be within
+/// `pixel_bound` in every channel. On failure both images and a difference image
+/// (magnified 16x) are written to `target/test-output/NAME-*.png`.
+pub fn assert_images_close(
+    name: &str,
+    a: &Rendered,
+    b: &Rendered,
+    mean_bound: f64,
+    pixel_bound: u8,
+    fraction: f64,
+) {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let (pa, pb) = (a.srgb8(), b.srgb8());
+    let total: u64 = pa.iter().zip(&pb).map(|(x, y)| x.abs_diff(*y) as u64).sum();
+    let mean = total as f64 / pa.len() as f64;
+    let within = pa
+        .chunks(3)
+        .zip(pb.chunks(3))
+        .filter(|(x, y)| {
+            x.iter()
+                .zip(y.iter())
+                .all(|(p, q)| p.abs_diff(*q) <= pixel_bound)
+        })
+        .count();
+    let share = within as f64 / (a.width as f64 * a.height as f64);
+    if mean > mean_bound || share < fraction {
+        let dir = output_dir();
+        save_png(&dir.join(format!("{name}-a.png")), a.width, a.height, &pa);
+        save_png(&dir.join(format!("{name}-b.png")), b.width, b.height, &pb);
+        let diff: Vec<u8> = pa
+            .iter()
+            .zip(&pb)
+            .map(|(x, y)| x.abs_diff(*y).saturating_mul(16))
+            .collect();
+        save_png(
+            &dir.join(format!("{name}-difference.png")),
+            a.width,
+            a.height,
+            &diff,
+        );
+        panic!(
+            "{name}: mean |diff| {mean:.4}/255 (bound {mean_bound}), {:.4}% of pixels within {pixel_bound}/255 (need {:.2}%); images in {}",
+            share * 100.0,
+            fraction * 100.0,
+            dir.display()
+        );
+    }
+}
