@@ -154,3 +154,209 @@ fn flip_faces(text: &str) -> String {
 pub fn meshes() -> Vec<ObjText> {
     vec![torus(), lamp()]
 }
+
+/// Value noise in [0, 1] on an integer lattice of period `period` (tiles seamlessly).
+fn lattice(x: i64, y: i64, period: i64, seed: u32) -> f32 {
+    let (x, y) = (x.rem_euclid(period) as u32, y.rem_euclid(period) as u32);
+    crate::cpu::rng::unit_float(crate::cpu::rng::hash3(x, y, seed))
+}
+
+/// Smooth, tileable value noise at (x, y) in lattice units.
+fn value_noise(x: f32, y: f32, period: i64, seed: u32) -> f32 {
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (sx, sy) = (fx * fx * (3.0 - 2.0 * fx), fy * fy * (3.0 - 2.0 * fy));
+    let (xi, yi) = (x0 as i64, y0 as i64);
+    let a = lattice(xi, yi, period, seed);
+    let b = lattice(xi + 1, yi, period, seed);
+    let c = lattice(xi, yi + 1, period, seed);
+    let d = lattice(xi + 1, yi + 1, period, seed);
+    let top = a + (b - a) * sx;
+    let bottom = c + (d - c) * sx;
+    top + (bottom - top) * sy
+}
+
+/// Fractal sum of `octaves` octaves of tileable value noise; (u, v) in [0, 1).
+fn fbm(u: f32, v: f32, base_period: i64, octaves: u32, seed: u32) -> f32 {
+    let (mut sum, mut amp, mut norm, mut period) = (0.0, 1.0, 0.0, base_period);
+    for o in 0..octaves {
+        sum += amp * value_noise(u * period as f32, v * period as f32, period, seed + o);
+        norm += amp;
+        amp *= 0.5;
+        period *= 2;
+    }
+    sum / norm
+}
+
+fn image_from(
+    name: &'static str,
+    width: u32,
+    height: u32,
+    f: impl Fn(f32, f32) -> [f32; 3],
+) -> TextureImage {
+    let mut rgba = Vec::with_capacity((width * height * 4) as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let c = f(
+                (x as f32 + 0.5) / width as f32,
+                (y as f32 + 0.5) / height as f32,
+            );
+            rgba.extend(c.iter().map(|v| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8));
+            rgba.push(255);
+        }
+    }
+    TextureImage {
+        name,
+        width,
+        height,
+        rgba,
+    }
+}
+
+fn mix3(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
+    std::array::from_fn(|i| a[i] + (b[i] - a[i]) * t.clamp(0.0, 1.0))
+}
+
+fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// An 8 x 8 black-and-white checkerboard (256 x 256).
+pub fn checker() -> TextureImage {
+    image_from("checker.png", 256, 256, |u, v| {
+        let on = ((u * 8.0) as i32 + (v * 8.0) as i32) % 2 == 0;
+        if on { [0.9; 3] } else { [0.1; 3] }
+    })
+}
+
+/// Bricks in stretcher bond: row height, brick length, mortar width, in texture units.
+fn brick_field(u: f32, v: f32) -> (f32, u32) {
+    let rows = 8.0;
+    let cols = 4.0;
+    let mortar = 0.008;
+    let row = (v * rows).floor();
+    let shift = if row as i32 % 2 == 0 { 0.0 } else { 0.5 };
+    let x = u * cols + shift;
+    let (fx, fy) = (x - x.floor(), v * rows - row);
+    let col = (x.floor() as i64).rem_euclid(cols as i64) as u32;
+    // Distance to the nearest joint, in texture units.
+    let edge = (fx.min(1.0 - fx) / cols).min(fy.min(1.0 - fy) / rows);
+    let brick = smoothstep(mortar * 0.5, mortar * 1.5, edge);
+    (brick, row as u32 * 8 + col)
+}
+
+/// Red bricks with grey mortar (512 x 512, tiles seamlessly).
+pub fn bricks() -> TextureImage {
+    image_from("bricks.png", 512, 512, |u, v| {
+        let (brick, id) = brick_field(u, v);
+        let tint = crate::cpu::rng::unit_float(crate::cpu::rng::pcg_hash(id + 17)) * 0.25;
+        let grain = fbm(u, v, 32, 3, 5) * 0.25;
+        let red = [
+            0.55 + tint - grain * 0.5,
+            0.22 + tint * 0.3 - grain * 0.2,
+            0.16 - grain * 0.1,
+        ];
+        let mortar = [0.62 - grain * 0.3, 0.6 - grain * 0.3, 0.56 - grain * 0.3];
+        mix3(mortar, red, brick)
+    })
+}
+
+/// The bricks' height map: bricks high, mortar joints low (512 x 512, grey).
+pub fn bricks_height() -> TextureImage {
+    image_from("bricks_height.png", 512, 512, |u, v| {
+        let (brick, _) = brick_field(u, v);
+        let h = 0.2 + 0.7 * brick + 0.1 * fbm(u, v, 32, 3, 5);
+        [h; 3]
+    })
+}
+
+/// Square floor tiles with grout joints: (tile coverage, distance to the joint in tile
+/// units, tile id).
+fn tile_field(u: f32, v: f32) -> (f32, f32, u32) {
+    let n = 4.0;
+    let (x, y) = (u * n, v * n);
+    let (fx, fy) = (x - x.floor(), y - y.floor());
+    let edge = fx.min(1.0 - fx).min(fy.min(1.0 - fy));
+    (
+        smoothstep(0.015, 0.03, edge),
+        edge,
+        (y.floor() * n + x.floor()) as u32,
+    )
+}
+
+/// Marble-like floor tiles with dark grout (512 x 512).
+pub fn tiles() -> TextureImage {
+    image_from("tiles.png", 512, 512, |u, v| {
+        let (tile, _, id) = tile_field(u, v);
+        let vein = (fbm(u, v, 8, 5, 11) * 12.0 + u * 6.0).sin().abs().powf(0.3);
+        let light = crate::cpu::rng::unit_float(crate::cpu::rng::pcg_hash(id)) * 0.1;
+        let stone = mix3(
+            [0.55, 0.52, 0.48],
+            [0.85 + light, 0.82 + light, 0.76 + light],
+            vein,
+        );
+        mix3([0.18, 0.17, 0.16], stone, tile)
+    })
+}
+
+/// The tiles' height map: grout low, tiles high with bevelled edges (512 x 512, grey).
+pub fn tiles_height() -> TextureImage {
+    image_from("tiles_height.png", 512, 512, |u, v| {
+        let (_, edge, _) = tile_field(u, v);
+        [0.05 + 0.9 * smoothstep(0.015, 0.12, edge); 3]
+    })
+}
+
+/// A planet in latitude/longitude (512 x 256): oceans, continents, ice caps.
+pub fn planet() -> TextureImage {
+    image_from("planet.png", 512, 256, |u, v| {
+        // v = 0 is the image top, the north pole.
+        let lat = (0.5 - v) * std::f32::consts::PI;
+        let land = fbm(u, v, 6, 6, 23);
+        let ice = smoothstep(1.2, 1.35, lat.abs() + 0.15 * fbm(u, v, 16, 3, 29));
+        let ocean = mix3([0.02, 0.08, 0.3], [0.05, 0.25, 0.5], land * 1.6);
+        let green = mix3([0.15, 0.4, 0.1], [0.5, 0.45, 0.2], fbm(u, v, 24, 3, 31));
+        let desert = smoothstep(0.0, 0.35, 0.35 - lat.abs()) * fbm(u, v, 12, 3, 37);
+        let ground = mix3(green, [0.75, 0.62, 0.38], desert * 1.5);
+        let surface = mix3(ocean, ground, smoothstep(0.52, 0.56, land));
+        mix3(surface, [0.95, 0.97, 1.0], ice)
+    })
+}
+
+/// Water: blue-green ripples (512 x 512, tiles seamlessly).
+pub fn water() -> TextureImage {
+    image_from("water.png", 512, 512, |u, v| {
+        let n = fbm(u, v, 8, 5, 41);
+        let ripple = ((n * 20.0).sin() * 0.5 + 0.5).powf(3.0);
+        mix3(
+            [0.05, 0.25, 0.35],
+            [0.45, 0.75, 0.8],
+            ripple * 0.6 + n * 0.3,
+        )
+    })
+}
+
+/// Wood: warm rings (256 x 256, tiles seamlessly in u).
+pub fn wood() -> TextureImage {
+    image_from("wood.png", 256, 256, |u, v| {
+        let rings =
+            ((v * 14.0 + fbm(u, v, 4, 4, 53) * 3.0) * std::f32::consts::TAU).sin() * 0.5 + 0.5;
+        let grain = fbm(u, v, 64, 2, 59) * 0.15;
+        mix3([0.35, 0.18, 0.08], [0.62, 0.38, 0.18], rings * 0.8 + grain)
+    })
+}
+
+/// Every texture asset.
+pub fn textures() -> Vec<TextureImage> {
+    vec![
+        checker(),
+        bricks(),
+        bricks_height(),
+        tiles(),
+        tiles_height(),
+        planet(),
+        water(),
+        wood(),
+    ]
+}

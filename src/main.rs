@@ -156,6 +156,21 @@ fn assets_command(dir: &std::path::Path) -> anyhow::Result<()> {
         file.commit()?;
         println!("{} ({} triangles)", path.display(), mesh.triangles);
     }
+    for t in strahl::assets::textures() {
+        let path = dir.join(t.name);
+        let mut file = AtomicFile::create(&path)?;
+        let encoder = image::codecs::png::PngEncoder::new(file.writer());
+        image::ImageEncoder::write_image(
+            encoder,
+            &t.rgba,
+            t.width,
+            t.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .with_context(|| format!("writing {}", path.display()))?;
+        file.commit()?;
+        println!("{} ({}x{})", path.display(), t.width, t.height);
+    }
     Ok(())
 }
 
