@@ -292,8 +292,9 @@ impl SceneBuffers {
     }
 
     fn pack_materials(&mut self, scene: &Scene) {
-        let mut texture_index = Vec::with_capacity(scene.textures.len());
-        for t in &scene.textures {
+        let textures = fit_textures(&scene.textures, TEXEL_BUDGET);
+        let mut texture_index = Vec::with_capacity(textures.len());
+        for t in &textures {
             texture_index.push(self.textures.len() as u32);
             self.textures.push(TextureInfo {
                 offset: self.texels.len() as u32,
@@ -336,6 +337,36 @@ impl SceneBuffers {
             + self.vertices.len() * size_of::<Vertex>();
         bytes as f64 / self.triangles.len().max(1) as f64
     }
+}
+
+/// Most texels of all textures together: what one 128 MiB binding holds (the binding
+/// limit of WebGPU's defaults and of lavapipe).
+pub const TEXEL_BUDGET: usize = (128 << 20) / 4;
+
+/// The scene's textures, with the largest halved (and a warning logged) until all fit in
+/// `budget` texels.
+fn fit_textures(textures: &[scene::Texture], budget: usize) -> Vec<scene::Texture> {
+    let mut out = textures.to_vec();
+    while out.iter().map(|t| t.texels.len()).sum::<usize>() > budget {
+        let Some(largest) = out
+            .iter_mut()
+            .filter(|t| t.texels.len() > 1)
+            .max_by_key(|t| t.texels.len())
+        else {
+            break;
+        };
+        let half = largest.half_size();
+        log::warn!(
+            "{}: {}x{} texture downscaled to {}x{} so that all textures fit in GPU memory",
+            largest.source.display(),
+            largest.width,
+            largest.height,
+            half.width,
+            half.height
+        );
+        *largest = half;
+    }
+    out
 }
 
 fn object(kind: u32, object_to_world: &Mat4, material: u32, root: u32, flags: u32) -> Object {
@@ -398,5 +429,29 @@ fn ellipsoid_box(m: &Mat4) -> Aabb {
     Aabb {
         min: c - r,
         max: c + r,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn textures_over_the_budget_are_halved_until_they_fit() {
+        let big = scene::Texture::from_rgba8("big".into(), 64, 32, &[200; 64 * 32 * 4], true);
+        let small = scene::Texture::from_rgba8("small".into(), 8, 8, &[10; 8 * 8 * 4], true);
+        // 64x32 + 8x8 = 2112 texels; halving the big one once gives 576.
+        let fitted = fit_textures(&[big.clone(), small.clone()], 600);
+        assert_eq!((fitted[0].width, fitted[0].height), (32, 16));
+        let fitted = fit_textures(&[big.clone(), small.clone()], 200);
+        assert_eq!((fitted[0].width, fitted[0].height), (16, 8));
+        assert_eq!(fitted[1], small);
+        assert!(
+            fitted[0]
+                .texels
+                .iter()
+                .all(|&t| t == u32::from_le_bytes([200; 4]))
+        );
+        assert_eq!(fit_textures(&[big.clone()], 1 << 20)[0], big);
     }
 }

@@ -67,6 +67,34 @@ impl Texture {
         ))
     }
 
+    /// This texture at half the size in each dimension (2x2 box filter, in the encoded
+    /// values; at least 1x1).
+    pub fn half_size(&self) -> Self {
+        let (w, h) = ((self.width / 2).max(1), (self.height / 2).max(1));
+        let mut texels = Vec::with_capacity((w * h) as usize);
+        for y in 0..h {
+            for x in 0..w {
+                let mut sum = [0u32; 4];
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let sx = (2 * x + dx).min(self.width - 1);
+                    let sy = (2 * y + dy).min(self.height - 1);
+                    let t = self.texels[(sy * self.width + sx) as usize].to_le_bytes();
+                    for c in 0..4 {
+                        sum[c] += t[c] as u32;
+                    }
+                }
+                texels.push(u32::from_le_bytes(sum.map(|s| ((s + 2) / 4) as u8)));
+            }
+        }
+        Self {
+            source: self.source.clone(),
+            width: w,
+            height: h,
+            texels,
+            srgb: self.srgb,
+        }
+    }
+
     /// Build a texture from RGBA8 bytes.
     pub fn from_rgba8(source: PathBuf, width: u32, height: u32, rgba: &[u8], srgb: bool) -> Self {
         let texels = rgba

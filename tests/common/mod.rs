@@ -128,3 +128,25 @@ pub fn assert_images_close(
         );
     }
 }
+
+/// The camera ray through the centre of pixel (i, j), in f64, from the scene's camera
+/// as documented (independent of the renderer's code).
+pub fn pixel_ray(scene: &Scene, i: u32, j: u32) -> (glam::DVec3, glam::DVec3) {
+    let c = &scene.camera;
+    let (w, h) = (scene.image.width as f64, scene.image.height as f64);
+    let f = c.forward.as_dvec3().normalize();
+    let r = f.cross(c.up.as_dvec3()).normalize();
+    let u = r.cross(f);
+    let tan = ((c.fov as f64).to_radians() * 0.5).tan();
+    let sx = 2.0 * (i as f64 + 0.5) / w - 1.0;
+    let sy = 1.0 - 2.0 * (j as f64 + 0.5) / h;
+    let d = (f + sx * tan * (w / h) * r + sy * tan * u).normalize();
+    (c.position.as_dvec3(), d)
+}
+
+/// The 8-bit value a texel byte comes out as after sRGB decoding, scaling by `k` and
+/// encoding again.
+pub fn through_linear(byte: u8, k: f64) -> u8 {
+    let lin = strahl::film::srgb_to_linear(byte as f32 / 255.0) as f64 * k;
+    strahl::film::linear_to_srgb8(lin as f32)
+}
