@@ -452,6 +452,6 @@ mod tests {
                 .iter()
                 .all(|&t| t == u32::from_le_bytes([200; 4]))
         );
-        assert_eq!(fit_textures(&[big.clone()], 1 << 20)[0], big);
+        assert_eq!(fit_textures(std::slice::from_ref(&big), 1 << 20)[0], big);
     }
 }
