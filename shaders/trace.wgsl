@@ -17,6 +17,8 @@
 @group(0) @binding(11) var<storage, read_write> samples: array<Sample>;
 // Rays traced: primary, shadow, secondary.
 @group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 4>;
+// Poisson disk patterns: `table_patterns` sets of `table_points` points in [0, 1)^2.
+@group(0) @binding(13) var<storage, read> sample_table: array<vec2<f32>>;
 
 // Deep enough for the ray tree of the largest max_depth (src/scene: MAX_DEPTH = 16).
 const TASK_STACK_SIZE: u32 = 18u;

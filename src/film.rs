@@ -151,3 +151,213 @@ pub fn srgb_to_linear(x: f32) -> f32 {
 pub fn linear_to_srgb8(x: f32) -> u8 {
     (linear_to_srgb(x) * 255.0 + 0.5) as u8
 }
+
+/// Most points of one Poisson disk pattern; samples beyond it reuse the patterns with a
+/// new random toroidal shift.
+pub const POISSON_POINTS: u32 = 256;
+/// Number of distinct Poisson disk patterns (pixels pick one by hash).
+pub const POISSON_PATTERNS: u32 = 32;
+
+/// Strata across and down for `spp` stratified samples: the smallest square grid that
+/// holds them, with empty rows dropped.
+pub fn strata(spp: u32) -> [u32; 2] {
+    let spp = spp.max(1);
+    let mut nx = 1;
+    while nx * nx < spp {
+        nx += 1;
+    }
+    [nx, spp.div_ceil(nx)]
+}
+
+/// The sample table of a render (Poisson patterns; a single point for other samplers)
+/// with its points per pattern and pattern count.
+pub fn sample_table(sampling: &SamplingSettings) -> (Vec<[f32; 2]>, u32, u32) {
+    if sampling.sampler != SamplerKind::Poisson {
+        return (vec![[0.5, 0.5]], 1, 1);
+    }
+    let points = sampling.spp.clamp(1, POISSON_POINTS);
+    let mut table = Vec::with_capacity((points * POISSON_PATTERNS) as usize);
+    for k in 0..POISSON_PATTERNS {
+        table.extend(poisson_pattern(
+            points,
+            crate::cpu::rng::hash3(k, sampling.seed, 0x5bd1e995),
+        ));
+    }
+    (table, points, POISSON_PATTERNS)
+}
+
+/// `n` points in the unit torus with a minimum distance between any two, by dart
+/// throwing: the distance starts at 0.75 of the densest packing's and shrinks by 10%
+/// whenever 1000 darts in a row miss.
+pub fn poisson_pattern(n: u32, seed: u32) -> Vec<[f32; 2]> {
+    use crate::cpu::rng::{pcg_hash, unit_float};
+    let n = n.max(1) as usize;
+    // Densest packing (hexagonal) of n discs in the unit square: r = sqrt(2 / (sqrt(3) n)).
+    let mut radius = 0.75 * (2.0 / (3f32.sqrt() * n as f32)).sqrt();
+    let mut points: Vec<[f32; 2]> = Vec::with_capacity(n);
+    let mut state = seed;
+    let mut misses = 0;
+    while points.len() < n {
+        state = pcg_hash(state);
+        let x = unit_float(state);
+        state = pcg_hash(state);
+        let y = unit_float(state);
+        let far = points.iter().all(|p| {
+            let dx = (p[0] - x).abs().min(1.0 - (p[0] - x).abs());
+            let dy = (p[1] - y).abs().min(1.0 - (p[1] - y).abs());
+            dx * dx + dy * dy >= radius * radius
+        });
+        if far {
+            points.push([x, y]);
+            misses = 0;
+        } else {
+            misses += 1;
+            if misses == 1000 {
+                radius *= 0.9;
+                misses = 0;
+            }
+        }
+    }
+    points
+}
+
+/// The positions in [0, 1)² of every sample of pixel (px, py) under `sampling` (what the
+/// trace stage uses, for figures and tests).
+pub fn pixel_samples(sampling: &SamplingSettings, px: u32, py: u32) -> Vec<[f32; 2]> {
+    let (table, points, patterns) = sample_table(sampling);
+    let params = crate::types::Params {
+        spp: sampling.spp,
+        sampler_kind: sampling.sampler as u32,
+        seed: sampling.seed,
+        halton_bases: sampling.halton_bases,
+        table_points: points,
+        table_patterns: patterns,
+        strata: strata(sampling.spp),
+        ..Default::default()
+    };
+    (0..sampling.spp)
+        .map(|i| crate::cpu::sampling::sample_offset_with(&params, &table, px, py, i).to_array())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(sampler: SamplerKind, spp: u32) -> SamplingSettings {
+        SamplingSettings {
+            sampler,
+            spp,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn every_sampler_stays_inside_the_pixel() {
+        for sampler in SamplerKind::ALL {
+            for spp in [1, 2, 5, 16, 300] {
+                for p in pixel_samples(&settings(sampler, spp), 7, 3) {
+                    assert!(
+                        p.iter().all(|c| (0.0..1.0).contains(c)),
+                        "{sampler:?} {spp}: {p:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn strata_each_receive_a_sample() {
+        for spp in [1, 4, 9, 16, 64, 10] {
+            let [nx, ny] = strata(spp);
+            assert!(nx * ny >= spp && nx * (ny - 1) < spp);
+            let mut hit = vec![0; (nx * ny) as usize];
+            for p in pixel_samples(&settings(SamplerKind::Stratified, spp), 1, 2) {
+                let (i, j) = ((p[0] * nx as f32) as u32, (p[1] * ny as f32) as u32);
+                hit[(j * nx + i) as usize] += 1;
+            }
+            assert_eq!(
+                hit.iter().filter(|&&h| h == 1).count(),
+                spp as usize,
+                "{spp}: {hit:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn poisson_points_keep_their_distance() {
+        let n = 64;
+        let pts = poisson_pattern(n, 9);
+        let r = 0.75 * (2.0 / (3f32.sqrt() * n as f32)).sqrt();
+        for (i, a) in pts.iter().enumerate() {
+            for b in &pts[i + 1..] {
+                let dx = (a[0] - b[0]).abs().min(1.0 - (a[0] - b[0]).abs());
+                let dy = (a[1] - b[1]).abs().min(1.0 - (a[1] - b[1]).abs());
+                assert!((dx * dx + dy * dy).sqrt() >= r * 0.9f32.powi(3));
+            }
+        }
+        // Random points come much closer than that.
+        let random = pixel_samples(&settings(SamplerKind::Random, 64), 0, 0);
+        let closest = (0..64)
+            .flat_map(|i| (i + 1..64).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                ((random[i][0] - random[j][0]).powi(2) + (random[i][1] - random[j][1]).powi(2))
+                    .sqrt()
+            })
+            .fold(f32::INFINITY, f32::min);
+        assert!(closest < r * 0.5);
+    }
+
+    #[test]
+    fn halton_and_sobol_fill_every_row_and_column_of_a_grid() {
+        // 16 Halton (base 2, 2x2 bases give 16 = 2^4 elementary intervals) and Sobol
+        // points: their projections on each axis fall one per 1/16 interval.
+        for sampler in [SamplerKind::Sobol] {
+            let pts = pixel_samples(&settings(sampler, 16), 3, 4);
+            for axis in 0..2 {
+                let mut seen = [0; 16];
+                for p in &pts {
+                    seen[(p[axis] * 16.0) as usize] += 1;
+                }
+                assert!(
+                    seen.iter().all(|&s| s == 1),
+                    "{sampler:?} axis {axis}: {seen:?}"
+                );
+            }
+        }
+        // Halton base 2 in x (before the per-pixel shift, which moves but keeps the
+        // spacing on the torus): the gaps between sorted x values are all 1/16.
+        let mut xs: Vec<f32> = pixel_samples(&settings(SamplerKind::Halton, 16), 5, 5)
+            .iter()
+            .map(|p| p[0])
+            .collect();
+        xs.sort_by(f32::total_cmp);
+        for w in xs.windows(2) {
+            assert!((w[1] - w[0] - 1.0 / 16.0).abs() < 1e-5, "{xs:?}");
+        }
+    }
+
+    #[test]
+    fn pixels_get_different_patterns() {
+        for sampler in [
+            SamplerKind::Random,
+            SamplerKind::Stratified,
+            SamplerKind::Poisson,
+            SamplerKind::Halton,
+            SamplerKind::Sobol,
+        ] {
+            let a = pixel_samples(&settings(sampler, 8), 0, 0);
+            let b = pixel_samples(&settings(sampler, 8), 1, 0);
+            assert_ne!(a, b, "{sampler:?}");
+            let c = pixel_samples(
+                &SamplingSettings {
+                    seed: 5,
+                    ..settings(sampler, 8)
+                },
+                0,
+                0,
+            );
+            assert_ne!(a, c, "{sampler:?} ignores the seed");
+        }
+    }
+}

@@ -72,6 +72,24 @@ struct RenderArgs {
     /// Image height (overrides the scene file).
     #[arg(long)]
     height: Option<u32>,
+    /// Sampler: center, random, stratified, poisson, halton or sobol (overrides the file).
+    #[arg(long)]
+    sampler: Option<String>,
+    /// Samples per pixel (overrides the file).
+    #[arg(long)]
+    spp: Option<i64>,
+    /// Reconstruction filter: box, triangle, gaussian, mitchell or lanczos (overrides the file).
+    #[arg(long)]
+    filter: Option<String>,
+    /// Filter radius in pixels (overrides the file).
+    #[arg(long)]
+    radius: Option<f32>,
+    /// Standard deviation of the Gaussian filter in pixels (overrides the file).
+    #[arg(long)]
+    sigma: Option<f32>,
+    /// Seed of the sample pattern (overrides the file).
+    #[arg(long)]
+    seed: Option<u32>,
     /// How the BVH is built.
     #[arg(long, value_enum, default_value_t = BvhChoice::Sah)]
     bvh: BvhChoice,
@@ -174,6 +192,59 @@ fn assets_command(dir: &std::path::Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Apply `--sampler`, `--spp`, `--filter`, `--radius`, `--sigma` and `--seed`.
+fn apply_sampling_flags(
+    args: &RenderArgs,
+    s: &mut strahl::film::SamplingSettings,
+) -> Result<(), strahl::Error> {
+    use strahl::film::{FilterKind, SamplerKind};
+    let arg = |flag: &str, message: String| strahl::Error::Argument {
+        flag: flag.into(),
+        message,
+    };
+    if let Some(name) = &args.sampler {
+        s.sampler = SamplerKind::from_name(name).ok_or_else(|| {
+            arg(
+                "--sampler",
+                format!(
+                    "unknown sampler `{name}` (one of {})",
+                    SamplerKind::NAMES.join(", ")
+                ),
+            )
+        })?;
+        if args.spp.is_none() && s.spp == 1 && s.sampler != SamplerKind::Center {
+            s.spp = 16;
+        }
+    }
+    if let Some(spp) = args.spp {
+        s.spp = scene::check_spp(spp).map_err(|m| arg("--spp", m))?;
+    }
+    if let Some(name) = &args.filter {
+        s.filter = FilterKind::from_name(name).ok_or_else(|| {
+            arg(
+                "--filter",
+                format!(
+                    "unknown filter `{name}` (one of {})",
+                    FilterKind::NAMES.join(", ")
+                ),
+            )
+        })?;
+    }
+    if let Some(r) = args.radius {
+        s.radius = scene::check_radius(r).map_err(|m| arg("--radius", m))?;
+    }
+    if let Some(sigma) = args.sigma {
+        if !(sigma.is_finite() && sigma > 0.0) {
+            return Err(arg("--sigma", format!("must be positive (got {sigma})")));
+        }
+        s.sigma = sigma;
+    }
+    if let Some(seed) = args.seed {
+        s.seed = seed;
+    }
+    Ok(())
+}
+
 fn render_command(args: RenderArgs) -> anyhow::Result<()> {
     let format = Format::from_path(&args.output)?;
     let mut scene = Scene::load(&args.scene)?;
@@ -196,6 +267,7 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
     })?;
     scene.image.width = width;
     scene.image.height = height;
+    apply_sampling_flags(&args, &mut scene.sampling)?;
     if args.bvh == BvhChoice::None && args.backend != BackendChoice::Cpu {
         anyhow::bail!("--bvh none needs --backend cpu");
     }
@@ -208,7 +280,7 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
         accel.tlas.method = SplitMethod::Median;
     }
     let buffers = SceneBuffers::build(&scene, &accel)?;
-    let params = render::params(
+    let frame = render::frame(
         &scene,
         &buffers,
         width,
@@ -239,11 +311,11 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
     };
     let (mut renderer, options): (Box<dyn TileRenderer + '_>, RenderOptions) = match &gpu {
         Some(ctx) => {
-            let (r, o) = GpuRenderer::new(ctx, &buffers, &params, &options)?;
+            let (r, o) = GpuRenderer::new(ctx, &buffers, &frame, &options)?;
             (Box::new(r), o)
         }
         None => (
-            Box::new(CpuRenderer::new(&buffers, &params, traversal)),
+            Box::new(CpuRenderer::new(&buffers, &frame, traversal)),
             options,
         ),
     };

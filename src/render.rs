@@ -93,8 +93,36 @@ pub fn filter_reach(radius: f32) -> u32 {
     (radius - 0.5).ceil().max(0.0) as u32
 }
 
+/// What a render needs besides the scene's buffers: its constants and sample tables.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// The scene constants.
+    pub params: Params,
+    /// Poisson disk patterns (one point when the sampler needs none).
+    pub sample_table: Vec<[f32; 2]>,
+}
+
+/// The frame of a render at `width` x `height` with the given sampling.
+pub fn frame(
+    scene: &Scene,
+    buffers: &SceneBuffers,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    sampling: &SamplingSettings,
+) -> Frame {
+    let mut params = params(scene, buffers, width, height, max_depth, sampling);
+    let (sample_table, points, patterns) = crate::film::sample_table(sampling);
+    params.table_points = points;
+    params.table_patterns = patterns;
+    Frame {
+        params,
+        sample_table,
+    }
+}
+
 /// The scene constants of a render at `width` x `height` with the given sampling.
-pub fn params(
+fn params(
     scene: &Scene,
     buffers: &SceneBuffers,
     width: u32,
@@ -132,6 +160,9 @@ pub fn params(
         },
         filter_radius: sampling.radius,
         filter_sigma: sampling.sigma,
+        table_points: 1,
+        table_patterns: 1,
+        strata: crate::film::strata(sampling.spp),
         pad0: 0,
         pad1: 0,
     }
@@ -183,9 +214,9 @@ pub struct CpuRenderer<'a> {
 
 impl<'a> CpuRenderer<'a> {
     /// A CPU renderer over a scene's buffers.
-    pub fn new(buffers: &'a SceneBuffers, params: &'a Params, traversal: Traversal) -> Self {
+    pub fn new(buffers: &'a SceneBuffers, frame: &'a Frame, traversal: Traversal) -> Self {
         Self {
-            view: SceneView::new(buffers, params, traversal),
+            view: SceneView::new(buffers, frame, traversal),
         }
     }
 }
@@ -383,7 +414,7 @@ pub fn render_scene(
 ) -> Result<(Film, RenderStats, String)> {
     let buffers = SceneBuffers::build(scene, accel)?;
     let (width, height) = (scene.image.width, scene.image.height);
-    let params = params(
+    let frame = frame(
         scene,
         &buffers,
         width,
@@ -399,7 +430,7 @@ pub fn render_scene(
     };
     let (stats, device) = match backend {
         Backend::Gpu(ctx) => {
-            let (mut r, options) = crate::gpu::GpuRenderer::new(ctx, &buffers, &params, options)?;
+            let (mut r, options) = crate::gpu::GpuRenderer::new(ctx, &buffers, &frame, options)?;
             let stats = render(
                 &mut r,
                 width,
@@ -414,7 +445,7 @@ pub fn render_scene(
             (stats, r.device_name())
         }
         Backend::Cpu(traversal) => {
-            let mut r = CpuRenderer::new(&buffers, &params, traversal);
+            let mut r = CpuRenderer::new(&buffers, &frame, traversal);
             let stats = render(
                 &mut r,
                 width,

@@ -244,6 +244,12 @@ pub struct Params {
     pub filter_radius: f32,
     /// Standard deviation of the Gaussian filter in pixels.
     pub filter_sigma: f32,
+    /// Poisson disk sampler: points per pattern in the sample table.
+    pub table_points: u32,
+    /// Poisson disk sampler: patterns in the sample table.
+    pub table_patterns: u32,
+    /// Stratified sampler: strata across and down.
+    pub strata: [u32; 2],
     /// Padding.
     pub pad0: u32,
     /// Padding.
@@ -309,9 +315,10 @@ pub struct FilmPixel {
 }
 
 impl FilmPixel {
-    /// The normalised radiance (zero where no sample contributed).
+    /// The normalised radiance (zero where no sample contributed). Filters with negative
+    /// lobes can make the weight sum negative; the ratio is still the normalised value.
     pub fn radiance(&self) -> [f32; 3] {
-        if self.weight > 0.0 {
+        if self.weight != 0.0 {
             [
                 self.r / self.weight,
                 self.g / self.weight,

@@ -99,9 +99,9 @@ point = [0.0, -4.0, 0.0]
 
 fn check_against_brute_force(scene: &Scene, accel: &AccelOptions, rays: usize) {
     let buffers = SceneBuffers::build(scene, accel).unwrap();
-    let params = render::params(scene, &buffers, 64, 64, 0, &scene.sampling);
-    let bvh = SceneView::new(&buffers, &params, Traversal::Bvh);
-    let brute = SceneView::new(&buffers, &params, Traversal::BruteForce);
+    let frame = render::frame(scene, &buffers, 64, 64, 0, &scene.sampling);
+    let bvh = SceneView::new(&buffers, &frame, Traversal::Bvh);
+    let brute = SceneView::new(&buffers, &frame, Traversal::BruteForce);
     let mut rng = Rng(12345);
     let (mut hits, mut t_sum_bvh, mut t_sum_brute) = (0, 0.0f64, 0.0f64);
     for i in 0..rays {

@@ -127,6 +127,11 @@ struct Params {
     flags: u32,
     filter_radius: f32,
     filter_sigma: f32,
+    // Poisson disk sampler: points per pattern and patterns in `sample_table`.
+    table_points: u32,
+    table_patterns: u32,
+    // Stratified sampler: strata across and down (strata.x * strata.y >= spp).
+    strata: vec2<u32>,
     pad0: u32,
     pad1: u32,
 }

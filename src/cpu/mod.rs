@@ -48,6 +48,8 @@ pub struct SceneView<'a> {
     pub textures: &'a [TextureInfo],
     /// Texels.
     pub texels: &'a [u32],
+    /// Poisson disk patterns.
+    pub sample_table: &'a [[f32; 2]],
     /// How intersections are found.
     pub traversal: Traversal,
     /// Brute force: each object's triangle range.
@@ -55,8 +57,12 @@ pub struct SceneView<'a> {
 }
 
 impl<'a> SceneView<'a> {
-    /// Borrow a scene's buffers with the render's constants.
-    pub fn new(buffers: &'a SceneBuffers, params: &'a Params, traversal: Traversal) -> Self {
+    /// Borrow a scene's buffers with the render's constants and tables.
+    pub fn new(
+        buffers: &'a SceneBuffers,
+        frame: &'a crate::render::Frame,
+        traversal: Traversal,
+    ) -> Self {
         let mesh_ranges = buffers
             .objects
             .iter()
@@ -69,7 +75,7 @@ impl<'a> SceneView<'a> {
             })
             .collect();
         Self {
-            params,
+            params: &frame.params,
             nodes: &buffers.nodes,
             triangles: &buffers.triangles,
             shading: &buffers.shading,
@@ -79,6 +85,7 @@ impl<'a> SceneView<'a> {
             lights: &buffers.lights,
             textures: &buffers.textures,
             texels: &buffers.texels,
+            sample_table: &frame.sample_table,
             traversal,
             mesh_ranges,
         }

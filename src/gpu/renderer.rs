@@ -5,7 +5,7 @@ use super::GpuContext;
 use crate::buffers::SceneBuffers;
 use crate::cpu::DispatchCounts;
 use crate::error::{Error, Result};
-use crate::render::{RenderOptions, TileRenderer, Window, filter_reach, tile_batch};
+use crate::render::{Frame, RenderOptions, TileRenderer, Window, filter_reach, tile_batch};
 use crate::types::*;
 use bytemuck::Pod;
 use wgpu::util::DeviceExt;
@@ -16,6 +16,7 @@ pub struct GpuRenderer<'a> {
     trace_group: wgpu::BindGroup,
     reconstruct_group: wgpu::BindGroup,
     tile: wgpu::Buffer,
+    samples: wgpu::Buffer,
     film: wgpu::Buffer,
     counters: wgpu::Buffer,
     readback: wgpu::Buffer,
@@ -34,10 +35,11 @@ impl<'a> GpuRenderer<'a> {
     pub fn new(
         ctx: &'a GpuContext,
         buffers: &SceneBuffers,
-        params: &Params,
+        frame: &Frame,
         options: &RenderOptions,
     ) -> Result<(Self, RenderOptions)> {
         let device = &ctx.device;
+        let params = &frame.params;
         let max_binding = ctx.max_binding();
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -67,6 +69,7 @@ impl<'a> GpuRenderer<'a> {
         let lights = storage("lights", &non_empty(&buffers.lights))?;
         let textures = storage("texture table", &non_empty(&buffers.textures))?;
         let texels = storage("texels", &non_empty(&buffers.texels))?;
+        let sample_table = storage("sample table", &non_empty(&frame.sample_table))?;
         let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
             contents: bytemuck::bytes_of(params),
@@ -91,7 +94,7 @@ impl<'a> GpuRenderer<'a> {
         let samples = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("samples"),
             size: trace_pixels * options.batch_spp as u64 * sample_bytes,
-            usage: wgpu::BufferUsages::STORAGE,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         let max_tile_pixels = tile_side as u64 * tile_side as u64;
@@ -136,6 +139,7 @@ impl<'a> GpuRenderer<'a> {
                 &texels,
                 &samples,
                 &counters,
+                &sample_table,
             ],
         );
         let reconstruct_group = pipelines
@@ -154,6 +158,7 @@ impl<'a> GpuRenderer<'a> {
             trace_group,
             reconstruct_group,
             tile,
+            samples,
             film,
             counters,
             readback,
@@ -166,6 +171,48 @@ impl<'a> GpuRenderer<'a> {
     /// The device in use.
     pub fn context(&self) -> &GpuContext {
         self.ctx
+    }
+
+    /// Run only the trace stage for one batch and read its samples back (for tests and
+    /// figures: the positions the GPU actually used).
+    pub fn trace_samples(
+        &mut self,
+        out: &Window,
+        trace: &Window,
+        first: u32,
+        count: u32,
+    ) -> Result<Vec<Sample>> {
+        let device = &self.ctx.device;
+        let bytes = trace.pixels() * count as u64 * size_of::<Sample>() as u64;
+        assert!(
+            count <= self.max_batch && bytes <= self.samples.size(),
+            "batch larger than planned"
+        );
+        let staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("samples readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let tile = tile_batch(out, trace, first, count);
+        self.ctx
+            .queue
+            .write_buffer(&self.tile, 0, bytemuck::bytes_of(&tile));
+        let mut encoder = device.create_command_encoder(&Default::default());
+        self.ctx.pipelines().trace.dispatch(
+            &mut encoder,
+            &self.trace_group,
+            [trace.width, trace.height],
+        );
+        encoder.copy_buffer_to_buffer(&self.samples, 0, &staging, 0, bytes);
+        self.ctx.queue.submit([encoder.finish()]);
+        let slice = staging.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.wait()?;
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| Error::Gpu(format!("reading samples back failed: {e}")))?;
+        Ok(bytemuck::cast_slice(&view).to_vec())
     }
 
     fn wait(&self) -> Result<()> {

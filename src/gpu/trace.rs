@@ -4,7 +4,7 @@ use super::pipeline::{Kind, StagePipeline};
 use super::shaders::TRACE_STAGE;
 
 /// Bindings of the trace stage, in binding order: (binding, kind).
-const BINDINGS: [(u32, Kind); 13] = [
+const BINDINGS: [(u32, Kind); 14] = [
     (0, Kind::Uniform),
     (1, Kind::Uniform),
     (2, Kind::Read),
@@ -18,6 +18,7 @@ const BINDINGS: [(u32, Kind); 13] = [
     (10, Kind::Read),
     (11, Kind::ReadWrite),
     (12, Kind::ReadWrite),
+    (13, Kind::Read),
 ];
 
 /// The trace stage's pipeline.
