@@ -158,13 +158,21 @@ pub const POISSON_POINTS: u32 = 256;
 /// Number of distinct Poisson disk patterns (pixels pick one by hash).
 pub const POISSON_PATTERNS: u32 = 32;
 
-/// Strata across and down for `spp` stratified samples: the smallest square grid that
-/// holds them, with empty rows dropped.
+/// Strata across and down for `spp` stratified samples: an exact grid `a x b = spp`
+/// when one exists with sides at most 2:1 (so every stratum gets a sample), otherwise the
+/// smallest square grid that holds them with empty rows dropped.
 pub fn strata(spp: u32) -> [u32; 2] {
     let spp = spp.max(1);
     let mut nx = 1;
     while nx * nx < spp {
         nx += 1;
+    }
+    let down = (1..=nx)
+        .rev()
+        .find(|d| spp % d == 0 && d * d <= spp)
+        .unwrap_or(1);
+    if spp / down <= 2 * down {
+        return [spp / down, down];
     }
     [nx, spp.div_ceil(nx)]
 }
@@ -268,9 +276,12 @@ mod tests {
 
     #[test]
     fn strata_each_receive_a_sample() {
-        for spp in [1, 4, 9, 16, 64, 10] {
+        for spp in [1, 2, 4, 8, 9, 16, 32, 64, 10, 7, 13] {
             let [nx, ny] = strata(spp);
-            assert!(nx * ny >= spp && nx * (ny - 1) < spp);
+            assert!(nx * ny >= spp && nx * (ny - 1) < spp, "{spp}: {nx}x{ny}");
+            if [2, 8, 32].contains(&spp) {
+                assert_eq!(nx * ny, spp, "{spp}: an exact 2:1 grid");
+            }
             let mut hit = vec![0; (nx * ny) as usize];
             for p in pixel_samples(&settings(SamplerKind::Stratified, spp), 1, 2) {
                 let (i, j) = ((p[0] * nx as f32) as u32, (p[1] * ny as f32) as u32);

@@ -19,6 +19,7 @@ pub mod gpu;
 pub mod output;
 pub mod render;
 pub mod scene;
+pub mod study;
 pub mod types;
 
 pub use error::{Error, Result};

@@ -29,6 +29,9 @@ enum Command {
     Render(RenderArgs),
     /// List the GPU adapters wgpu finds (name, backend, type).
     Info,
+    /// Reproduce the report's sampling study (chapter 7): images, contact sheets, sample
+    /// positions, error tables (Markdown, JSON) and a convergence plot.
+    Study(StudyArgs),
     /// Write the project's procedural assets (meshes, textures) into a folder.
     Assets {
         /// The folder (created if missing).
@@ -54,6 +57,21 @@ enum BvhChoice {
     Median,
     /// No BVH: every primitive for every ray (CPU only).
     None,
+}
+
+#[derive(clap::Args)]
+struct StudyArgs {
+    /// The scene (default: the built-in scene of fine lines and a textured sphere).
+    scene: Option<PathBuf>,
+    /// The folder for the results (created if missing).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Where to render.
+    #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+    backend: BackendChoice,
+    /// Number of seeds each error is averaged over.
+    #[arg(long, default_value_t = 4)]
+    seeds: u32,
 }
 
 #[derive(clap::Args)]
@@ -111,6 +129,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render_command(args),
         Command::Info => info_command(),
+        Command::Study(args) => study_command(args),
         Command::Assets { dir } => assets_command(&dir),
     };
     match result {
@@ -162,6 +181,53 @@ fn info_command() -> anyhow::Result<()> {
         println!("{}", strahl::gpu::describe(&a));
     }
     Ok(())
+}
+
+fn study_command(args: StudyArgs) -> anyhow::Result<()> {
+    let scene = match &args.scene {
+        Some(path) => Scene::load(path)?,
+        None => strahl::study::default_scene(),
+    };
+    if args.seeds == 0 || args.seeds > 64 {
+        return Err(strahl::Error::Argument {
+            flag: "--seeds".into(),
+            message: format!("must be from 1 to 64 (got {})", args.seeds),
+        }
+        .into());
+    }
+    let options = strahl::study::StudyOptions {
+        seeds: (1..=args.seeds).collect(),
+        ..Default::default()
+    };
+    let gpu = open_gpu(args.backend)?;
+    let backend = match &gpu {
+        Some(ctx) => render::Backend::Gpu(ctx),
+        None => render::Backend::Cpu(Traversal::Bvh),
+    };
+    let start = std::time::Instant::now();
+    let report = strahl::study::run(&scene, backend, &args.output, &options)?;
+    print!("{}", strahl::study::markdown(&report, &options));
+    println!(
+        "\nwrote {} ({:.1} s)",
+        args.output.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// The GPU for a backend choice: `None` for the CPU (or `auto` without an adapter).
+fn open_gpu(choice: BackendChoice) -> anyhow::Result<Option<GpuContext>> {
+    Ok(match choice {
+        BackendChoice::Cpu => None,
+        BackendChoice::Gpu => Some(GpuContext::new()?),
+        BackendChoice::Auto => match GpuContext::new() {
+            Ok(ctx) => Some(ctx),
+            Err(e) => {
+                eprintln!("warning: {e}; rendering on the CPU");
+                None
+            }
+        },
+    })
 }
 
 fn assets_command(dir: &std::path::Path) -> anyhow::Result<()> {
@@ -298,17 +364,7 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
         Traversal::Bvh
     };
 
-    let gpu = match args.backend {
-        BackendChoice::Cpu => None,
-        BackendChoice::Gpu => Some(GpuContext::new()?),
-        BackendChoice::Auto => match GpuContext::new() {
-            Ok(ctx) => Some(ctx),
-            Err(e) => {
-                eprintln!("warning: {e}; rendering on the CPU");
-                None
-            }
-        },
-    };
+    let gpu = open_gpu(args.backend)?;
     let (mut renderer, options): (Box<dyn TileRenderer + '_>, RenderOptions) = match &gpu {
         Some(ctx) => {
             let (r, o) = GpuRenderer::new(ctx, &buffers, &frame, &options)?;
