@@ -6,6 +6,9 @@
 @group(0) @binding(1) var<uniform> tile: Tile;
 @group(0) @binding(2) var<storage, read> samples: array<Sample>;
 @group(0) @binding(3) var<storage, read_write> film: array<FilmPixel>;
+// Only with PARAMS_AOVS: the samples' first hits and the pixels' AOV sums.
+@group(0) @binding(4) var<storage, read> aov_samples: array<AovSample>;
+@group(0) @binding(5) var<storage, read_write> aov_film: array<AovPixel>;
 
 const FILTER_BOX: u32 = 0u;
 const FILTER_TRIANGLE: u32 = 1u;
@@ -64,18 +67,36 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let y0 = max(py - reach, i32(tile.trace_origin.y));
     let x1 = min(px + reach, i32(tile.trace_origin.x + tile.trace_size.x) - 1);
     let y1 = min(py + reach, i32(tile.trace_origin.y + tile.trace_size.y) - 1);
+    let aovs = (params.flags & PARAMS_AOVS) != 0u;
     var sum = vec4<f32>(0.0);
+    // depth, hit weight, normal, albedo
+    var depth = vec2<f32>(0.0);
+    var normal = vec3<f32>(0.0);
+    var albedo = vec3<f32>(0.0);
     for (var qy = y0; qy <= y1; qy++) {
         for (var qx = x0; qx <= x1; qx++) {
             let base = (u32(qy) - tile.trace_origin.y) * tile.trace_size.x + (u32(qx) - tile.trace_origin.x);
             for (var s = 0u; s < tile.sample_count; s++) {
-                let smp = samples[base * tile.sample_count + s];
+                let k = base * tile.sample_count + s;
+                let smp = samples[k];
                 let w = filter_1d(smp.x - cx) * filter_1d(smp.y - cy);
                 sum += w * vec4<f32>(smp.r, smp.g, smp.b, 1.0);
+                if aovs {
+                    let a = aov_samples[k];
+                    if a.depth >= 0.0 {
+                        depth += w * vec2<f32>(a.depth, 1.0);
+                    }
+                    normal += w * vec3<f32>(a.normal_x, a.normal_y, a.normal_z);
+                    albedo += w * vec3<f32>(a.albedo_r, a.albedo_g, a.albedo_b);
+                }
             }
         }
     }
     let i = id.y * tile.out_size.x + id.x;
     let old = film[i];
     film[i] = FilmPixel(old.r + sum.x, old.g + sum.y, old.b + sum.z, old.weight + sum.w);
+    if aovs {
+        let o = aov_film[i];
+        aov_film[i] = AovPixel(o.depth + depth.x, o.hit_weight + depth.y, o.normal_x + normal.x, o.normal_y + normal.y, o.normal_z + normal.z, o.albedo_r + albedo.x, o.albedo_g + albedo.y, o.albedo_b + albedo.z);
+    }
 }

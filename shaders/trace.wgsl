@@ -19,6 +19,11 @@
 @group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 4>;
 // Poisson disk patterns: `table_patterns` sets of `table_points` points in [0, 1)^2.
 @group(0) @binding(13) var<storage, read> sample_table: array<vec2<f32>>;
+// What each sample's camera ray hit first (only with PARAMS_AOVS).
+@group(0) @binding(14) var<storage, read_write> aov_samples: array<AovSample>;
+
+// The camera ray's first hit, for the AOVs.
+var<private> primary_aov: AovSample;
 
 // Deep enough for the ray tree of the largest max_depth (src/scene: MAX_DEPTH = 16).
 const TASK_STACK_SIZE: u32 = 18u;
@@ -54,6 +59,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
     tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0));
     var count = 1u;
     var color = vec3<f32>(0.0);
+    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     loop {
         if count == 0u {
             break;
@@ -68,6 +74,10 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
         }
         let s = surface_at(ray, hit);
         let mat = materials[s.material];
+        if task.depth == 0u {
+            let albedo = surface_albedo(s, mat);
+            primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
+        }
         let local_weight = 1.0 - mat.reflectivity - mat.transparency;
         if local_weight > 0.0 {
             color += task.weight * local_weight * shade_local(s, ray.dir, mat);
@@ -111,6 +121,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let y = f32(py) + offset.y;
         let radiance = trace_radiance(camera_ray(x, y));
         samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
+        if (params.flags & PARAMS_AOVS) != 0u {
+            aov_samples[base + s] = primary_aov;
+        }
     }
     atomicAdd(&counters[0], tile.sample_count);
     atomicAdd(&counters[1], shadow_rays);

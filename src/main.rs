@@ -4,12 +4,14 @@ use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use strahl::buffers::{AccelOptions, SceneBuffers};
+use strahl::buffers::AccelOptions;
 use strahl::bvh::SplitMethod;
 use strahl::cpu::Traversal;
-use strahl::gpu::{GpuContext, GpuRenderer};
-use strahl::output::{self, AtomicFile, Format};
-use strahl::render::{self, CpuRenderer, Film, RenderOptions, TileRenderer, Window};
+use strahl::gpu::GpuContext;
+use strahl::job::{self, RenderRequest};
+use strahl::output::{Aovs, AtomicFile, Format, ImageWriter, OutputSpec};
+use strahl::progress::ProgressMode;
+use strahl::render::{self, RenderOptions, Window};
 use strahl::scene::{self, Scene};
 
 #[derive(Parser)]
@@ -26,7 +28,12 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene file to an image (.png, .exr or .hdr).
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
+    /// Reassemble farm tiles or sample shards (film EXRs) into one image.
+    Merge(MergeArgs),
+    /// Compare two images: RMSE, PSNR, share of pixels over a threshold; exit status 1
+    /// when over --max-rmse (2 on errors).
+    Diff(DiffArgs),
     /// List the GPU adapters wgpu finds (name, backend, type).
     Info,
     /// Reproduce the report's sampling study (chapter 7): images, contact sheets, sample
@@ -41,12 +48,22 @@ enum Command {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum BackendChoice {
-    /// The GPU, falling back to the CPU with a warning when no adapter exists.
+    /// The GPU, falling back to the CPU with a warning when no adapter exists or it fails.
     Auto,
     /// The GPU only.
     Gpu,
     /// The CPU reference path.
     Cpu,
+}
+
+impl From<BackendChoice> for job::BackendChoice {
+    fn from(b: BackendChoice) -> Self {
+        match b {
+            BackendChoice::Auto => job::BackendChoice::Auto,
+            BackendChoice::Gpu => job::BackendChoice::Gpu,
+            BackendChoice::Cpu => job::BackendChoice::Cpu,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -75,10 +92,37 @@ struct StudyArgs {
 }
 
 #[derive(clap::Args)]
+struct MergeArgs {
+    /// Film EXRs written with --tile, --crop or --spp-offset.
+    #[arg(required = true)]
+    tiles: Vec<PathBuf>,
+    /// The merged image (.exr, .png or .hdr).
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct DiffArgs {
+    /// The first image (.png, .exr, .hdr, ...).
+    a: PathBuf,
+    /// The second image.
+    b: PathBuf,
+    /// Exit with status 1 when the RMSE (of sRGB values in [0, 1]) is above this.
+    #[arg(long)]
+    max_rmse: Option<f64>,
+    /// Count pixels whose largest channel difference is above this many 1/255 steps.
+    #[arg(long, default_value_t = 2.0)]
+    threshold: f64,
+    /// Write an image of the differences (magnified 8x) here.
+    #[arg(long)]
+    diff_image: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
 struct RenderArgs {
     /// The scene file (TOML).
     scene: PathBuf,
-    /// The output image; the format follows the extension.
+    /// The output image; the format follows the extension (.png, .exr, .hdr).
     #[arg(short, long)]
     output: PathBuf,
     /// Where to render.
@@ -90,6 +134,9 @@ struct RenderArgs {
     /// Image height (overrides the scene file).
     #[arg(long)]
     height: Option<u32>,
+    /// Bound on the ray tree's depth (overrides the scene file).
+    #[arg(long)]
+    max_depth: Option<i64>,
     /// Sampler: center, random, stratified, poisson, halton or sobol (overrides the file).
     #[arg(long)]
     sampler: Option<String>,
@@ -108,6 +155,28 @@ struct RenderArgs {
     /// Seed of the sample pattern (overrides the file).
     #[arg(long)]
     seed: Option<u32>,
+    /// Render only the pixels x0 <= x < x1, y0 <= y < y1.
+    #[arg(long, value_name = "X0,Y0,X1,Y1")]
+    crop: Option<String>,
+    /// Render the i-th (from 0) of n horizontal bands, for farms; merge with `strahl merge`.
+    #[arg(long, value_name = "I/N")]
+    tile: Option<String>,
+    /// Start at this sample index (sample shards of several machines use different
+    /// offsets); like --tile and --crop, it makes an .exr output a film for `strahl merge`.
+    #[arg(long)]
+    spp_offset: Option<u32>,
+    /// Write an .exr output as a film (weighted sums and weights) for `strahl merge`.
+    #[arg(long)]
+    film: bool,
+    /// Extra outputs: any of depth, normal, albedo (EXR channels, or PNG files beside a PNG).
+    #[arg(long, value_name = "LIST")]
+    aov: Option<String>,
+    /// Render sample passes until this much time is spent (e.g. 30s, 5m), then write.
+    #[arg(long, value_name = "DURATION")]
+    time_limit: Option<String>,
+    /// Progress display: auto (a bar on a terminal), bar, plain (`progress 37% eta 12s`), none.
+    #[arg(long, default_value = "auto")]
+    progress: String,
     /// How the BVH is built.
     #[arg(long, value_enum, default_value_t = BvhChoice::Sah)]
     bvh: BvhChoice,
@@ -117,7 +186,7 @@ struct RenderArgs {
     /// Most samples per pixel in one dispatch.
     #[arg(long, default_value_t = RenderOptions::default().batch_spp)]
     batch_spp: u32,
-    /// Print nothing but errors.
+    /// Print nothing but errors (no progress, no summary).
     #[arg(short, long)]
     quiet: bool,
 }
@@ -127,7 +196,9 @@ fn main() -> ExitCode {
     env_logger_init();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Render(args) => render_command(args),
+        Command::Render(args) => render_command(*args),
+        Command::Merge(args) => merge_command(args),
+        Command::Diff(args) => return diff_command(args),
         Command::Info => info_command(),
         Command::Study(args) => study_command(args),
         Command::Assets { dir } => assets_command(&dir),
@@ -181,6 +252,96 @@ fn info_command() -> anyhow::Result<()> {
         println!("{}", strahl::gpu::describe(&a));
     }
     Ok(())
+}
+
+fn arg_error(flag: &str, message: impl Into<String>) -> strahl::Error {
+    strahl::Error::Argument {
+        flag: flag.into(),
+        message: message.into(),
+    }
+}
+
+fn merge_command(args: MergeArgs) -> anyhow::Result<()> {
+    Format::from_path(&args.output)?;
+    let files: Vec<_> = args
+        .tiles
+        .iter()
+        .map(|p| strahl::merge::read_film(p))
+        .collect::<Result<_, _>>()?;
+    let (width, height, film, aovs) = strahl::merge::merge(&files)?;
+    let mut writer = ImageWriter::create(&OutputSpec {
+        path: args.output.clone(),
+        image: (width, height),
+        window: film.window,
+        film: false,
+        aovs,
+    })?;
+    writer.push_film(&film)?;
+    writer.finish()?;
+    println!(
+        "merged {} files into {}x{} -> {}",
+        files.len(),
+        film.window.width,
+        film.window.height,
+        args.output.display()
+    );
+    Ok(())
+}
+
+fn diff_command(args: DiffArgs) -> ExitCode {
+    let run = || -> anyhow::Result<bool> {
+        if !(args.threshold.is_finite() && args.threshold >= 0.0) {
+            return Err(arg_error(
+                "--threshold",
+                format!(
+                    "must be a number of 1/255 steps, at least 0 (got {})",
+                    args.threshold
+                ),
+            )
+            .into());
+        }
+        if let Some(m) = args.max_rmse {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(
+                    arg_error("--max-rmse", format!("must be at least 0 (got {m})")).into(),
+                );
+            }
+        }
+        let a = strahl::diff::read_encoded(&args.a)?;
+        let b = strahl::diff::read_encoded(&args.b)?;
+        let d = strahl::diff::compare(&a, &b, args.threshold / 255.0)
+            .map_err(|m| anyhow::anyhow!("{}: {m}", args.b.display()))?;
+        println!(
+            "rmse {:.6} psnr {:.2} dB max {:.4} over {}/255: {:.4}% ({} of {} pixels)",
+            d.rmse,
+            d.psnr,
+            d.max,
+            args.threshold,
+            100.0 * d.over as f64 / d.pixels.max(1) as f64,
+            d.over,
+            d.pixels
+        );
+        if let Some(path) = &args.diff_image {
+            let image = strahl::diff::difference_image(&a, &b, 8.0);
+            let mut file = AtomicFile::create(path)?;
+            image
+                .write_to(file.writer(), image::ImageFormat::Png)
+                .with_context(|| format!("writing {}", path.display()))?;
+            file.commit()?;
+        }
+        Ok(args.max_rmse.is_some_and(|m| d.rmse > m))
+    };
+    match run() {
+        Ok(false) => ExitCode::SUCCESS,
+        Ok(true) => {
+            eprintln!("rmse over --max-rmse {}", args.max_rmse.unwrap_or_default());
+            ExitCode::from(1)
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
 }
 
 fn study_command(args: StudyArgs) -> anyhow::Result<()> {
@@ -313,97 +474,118 @@ fn apply_sampling_flags(
 
 fn render_command(args: RenderArgs) -> anyhow::Result<()> {
     let format = Format::from_path(&args.output)?;
-    let mut scene = Scene::load(&args.scene)?;
     for (flag, value) in [("--width", args.width), ("--height", args.height)] {
         if let Some(v) = value {
             if v == 0 || v > scene::MAX_IMAGE_SIDE {
-                return Err(strahl::Error::Argument {
-                    flag: flag.into(),
-                    message: format!("must be from 1 to {} (got {v})", scene::MAX_IMAGE_SIDE),
-                }
+                return Err(arg_error(
+                    flag,
+                    format!("must be from 1 to {} (got {v})", scene::MAX_IMAGE_SIDE),
+                )
                 .into());
             }
         }
     }
+    let progress = ProgressMode::from_name(&args.progress).ok_or_else(|| {
+        arg_error(
+            "--progress",
+            format!(
+                "unknown mode `{}` (one of {})",
+                args.progress,
+                ProgressMode::NAMES.join(", ")
+            ),
+        )
+    })?;
+    let aovs = match &args.aov {
+        Some(list) => Aovs::parse(list).map_err(|m| arg_error("--aov", m))?,
+        None => Aovs::default(),
+    };
+    let time_limit = match &args.time_limit {
+        Some(t) => Some(job::parse_duration(t).map_err(|m| arg_error("--time-limit", m))?),
+        None => None,
+    };
+    if args.tile_size == 0 || args.tile_size > 4096 {
+        return Err(arg_error(
+            "--tile-size",
+            format!("must be from 1 to 4096 (got {})", args.tile_size),
+        )
+        .into());
+    }
+    if args.batch_spp == 0 {
+        return Err(arg_error("--batch-spp", "must be at least 1").into());
+    }
+    let mut scene = Scene::load(&args.scene)?;
     let width = args.width.unwrap_or(scene.image.width);
     let height = args.height.unwrap_or(scene.image.height);
-    scene::check_image_size(width, height).map_err(|m| strahl::Error::Argument {
-        flag: "--width/--height".into(),
-        message: m,
-    })?;
+    scene::check_image_size(width, height).map_err(|m| arg_error("--width/--height", m))?;
     scene.image.width = width;
     scene.image.height = height;
-    apply_sampling_flags(&args, &mut scene.sampling)?;
-    if args.bvh == BvhChoice::None && args.backend != BackendChoice::Cpu {
-        anyhow::bail!("--bvh none needs --backend cpu");
+    if let Some(depth) = args.max_depth {
+        if !(0..=scene::MAX_DEPTH as i64).contains(&depth) {
+            return Err(arg_error(
+                "--max-depth",
+                format!("must be from 0 to {} (got {depth})", scene::MAX_DEPTH),
+            )
+            .into());
+        }
+        scene.image.max_depth = depth as u32;
     }
-    // Fail on an unwritable output before any work.
-    let file = AtomicFile::create(&args.output)?;
-
+    apply_sampling_flags(&args, &mut scene.sampling)?;
+    let window = match (&args.crop, &args.tile) {
+        (Some(_), Some(_)) => {
+            return Err(arg_error("--crop", "give --crop or --tile, not both").into());
+        }
+        (Some(c), None) => job::parse_crop(c, width, height).map_err(|m| arg_error("--crop", m))?,
+        (None, Some(t)) => job::parse_tile(t, width, height).map_err(|m| arg_error("--tile", m))?,
+        (None, None) => Window::full(width, height),
+    };
+    let spp_offset = args.spp_offset.unwrap_or(0);
+    if spp_offset.checked_add(scene.sampling.spp).is_none() {
+        return Err(arg_error(
+            "--spp-offset",
+            "--spp-offset plus --spp must fit in 32 bits",
+        )
+        .into());
+    }
+    if args.bvh == BvhChoice::None && args.backend != BackendChoice::Cpu {
+        return Err(arg_error("--bvh", "--bvh none needs --backend cpu").into());
+    }
+    let farm = args.film || args.crop.is_some() || args.tile.is_some() || args.spp_offset.is_some();
+    if args.film && format != Format::Exr {
+        return Err(arg_error("--film", "film output needs an .exr file").into());
+    }
     let mut accel = AccelOptions::default();
     if args.bvh == BvhChoice::Median {
         accel.blas.method = SplitMethod::Median;
         accel.tlas.method = SplitMethod::Median;
     }
-    let buffers = SceneBuffers::build(&scene, &accel)?;
-    let frame = render::frame(
-        &scene,
-        &buffers,
-        width,
-        height,
-        scene.image.max_depth,
-        &scene.sampling,
-    );
-    let options = RenderOptions {
-        tile_size: args.tile_size,
-        batch_spp: args.batch_spp,
-    };
-    let traversal = if args.bvh == BvhChoice::None {
-        Traversal::BruteForce
-    } else {
-        Traversal::Bvh
-    };
-
-    let gpu = open_gpu(args.backend)?;
-    let (mut renderer, options): (Box<dyn TileRenderer + '_>, RenderOptions) = match &gpu {
-        Some(ctx) => {
-            let (r, o) = GpuRenderer::new(ctx, &buffers, &frame, &options)?;
-            (Box::new(r), o)
-        }
-        None => (
-            Box::new(CpuRenderer::new(&buffers, &frame, traversal)),
-            options,
-        ),
-    };
-    let image = Window::full(width, height);
-    let mut film = Film::new(image);
-    let stats = render::render(
-        renderer.as_mut(),
-        width,
-        height,
-        &image,
-        &scene.sampling,
-        0,
-        &options,
-        &mut |_| {},
-        &mut |tile, pixels| {
-            film.put(tile, pixels);
-            Ok(())
+    let request = RenderRequest {
+        scene,
+        output: args.output.clone(),
+        window,
+        sample_first: spp_offset,
+        aovs,
+        film: farm && format == Format::Exr,
+        time_limit,
+        options: RenderOptions {
+            tile_size: args.tile_size,
+            batch_spp: args.batch_spp,
         },
-    )?;
-    output::write_rgb(file, format, width, height, &film.radiance())
-        .with_context(|| format!("writing {}", args.output.display()))?;
+        accel,
+        traversal: if args.bvh == BvhChoice::None {
+            Traversal::BruteForce
+        } else {
+            Traversal::Bvh
+        },
+        backend: args.backend.into(),
+        progress: if args.quiet {
+            ProgressMode::None
+        } else {
+            progress
+        },
+    };
+    let summary = job::run(&request)?;
     if !args.quiet {
-        println!(
-            "{}x{}, {} spp, {}: {:.3} s, {:.1} Mrays/s -> {}",
-            width,
-            height,
-            scene.sampling.spp,
-            renderer.device_name(),
-            stats.seconds,
-            stats.mrays_per_second(),
-            args.output.display()
-        );
+        println!("{}", summary.line(&request));
     }
     Ok(())
 }

@@ -6,7 +6,7 @@ use crate::cpu::{self, DispatchCounts, SceneView, Traversal};
 use crate::error::Result;
 use crate::film::SamplingSettings;
 use crate::scene::Scene;
-use crate::types::{FilmPixel, PARAMS_TRANSPARENT_SHADOWS, Params, Tile};
+use crate::types::{AovPixel, FilmPixel, PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params, Tile};
 use std::time::Instant;
 
 /// A rectangle of pixels.
@@ -102,7 +102,7 @@ pub struct Frame {
     pub sample_table: Vec<[f32; 2]>,
 }
 
-/// The frame of a render at `width` x `height` with the given sampling.
+/// The frame of a render at `width` x `height` with the given sampling (AOVs off).
 pub fn frame(
     scene: &Scene,
     buffers: &SceneBuffers,
@@ -111,7 +111,23 @@ pub fn frame(
     max_depth: u32,
     sampling: &SamplingSettings,
 ) -> Frame {
+    frame_with_aovs(scene, buffers, width, height, max_depth, sampling, false)
+}
+
+/// [`frame`], with the depth, normal and albedo AOVs on or off.
+pub fn frame_with_aovs(
+    scene: &Scene,
+    buffers: &SceneBuffers,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    sampling: &SamplingSettings,
+    aovs: bool,
+) -> Frame {
     let mut params = params(scene, buffers, width, height, max_depth, sampling);
+    if aovs {
+        params.flags |= PARAMS_AOVS;
+    }
     let (sample_table, points, patterns) = crate::film::sample_table(sampling);
     params.table_points = points;
     params.table_patterns = patterns;
@@ -191,9 +207,18 @@ pub fn batches(first: u32, spp: u32, batch: u32) -> Vec<(u32, u32)> {
         .collect()
 }
 
+/// A finished tile's film: pixel sums and, with AOVs on, AOV sums (row-major).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TileFilm {
+    /// Radiance and weight sums.
+    pub pixels: Vec<FilmPixel>,
+    /// AOV sums (empty without AOVs).
+    pub aovs: Vec<AovPixel>,
+}
+
 /// A backend that renders one output tile: every batch through trace and reconstruct.
 pub trait TileRenderer {
-    /// Render the tile; returns its film pixels (row-major over `out`) and ray counts.
+    /// Render the tile; returns its film (row-major over `out`) and ray counts.
     /// `progress` is called with the number of samples finished, as they finish.
     fn render_tile(
         &mut self,
@@ -201,7 +226,7 @@ pub trait TileRenderer {
         trace: &Window,
         batches: &[(u32, u32)],
         progress: &mut dyn FnMut(u64),
-    ) -> Result<(Vec<FilmPixel>, DispatchCounts)>;
+    ) -> Result<(TileFilm, DispatchCounts)>;
 
     /// A one-line description of the device (adapter name, or the CPU).
     fn device_name(&self) -> String;
@@ -228,16 +253,24 @@ impl TileRenderer for CpuRenderer<'_> {
         trace: &Window,
         batches: &[(u32, u32)],
         progress: &mut dyn FnMut(u64),
-    ) -> Result<(Vec<FilmPixel>, DispatchCounts)> {
-        let mut film = vec![FilmPixel::default(); out.pixels() as usize];
+    ) -> Result<(TileFilm, DispatchCounts)> {
+        let aovs = self.view.params.flags & PARAMS_AOVS != 0;
+        let mut film = TileFilm {
+            pixels: vec![FilmPixel::default(); out.pixels() as usize],
+            aovs: vec![AovPixel::default(); if aovs { out.pixels() as usize } else { 0 }],
+        };
         let mut total = DispatchCounts::default();
         for &(first, count) in batches {
             let tile = tile_batch(out, trace, first, count);
-            let (samples, counts) = cpu::trace_tile(&self.view, &tile);
-            cpu::reconstruct_tile(self.view.params, &tile, &samples, &mut film);
-            total.primary += counts.primary;
-            total.shadow += counts.shadow;
-            total.secondary += counts.secondary;
+            let (traced, counts) = cpu::trace_tile(&self.view, &tile);
+            cpu::reconstruct_tile(
+                self.view.params,
+                &tile,
+                &traced,
+                &mut film.pixels,
+                &mut film.aovs,
+            );
+            total += counts;
             progress(out.pixels() * count as u64);
         }
         Ok((film, total))
@@ -253,6 +286,10 @@ impl TileRenderer for CpuRenderer<'_> {
 pub struct RenderStats {
     /// Rays traced.
     pub rays: DispatchCounts,
+    /// Samples traced.
+    pub samples: u64,
+    /// Progressive renders: samples per pixel done.
+    pub spp_done: u32,
     /// Wall time of tracing and reconstruction, in seconds.
     pub seconds: f64,
 }
@@ -265,75 +302,161 @@ impl RenderStats {
     }
 }
 
-/// Render `window` tile by tile; each finished tile goes to `sink` with its window.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the render loop's inputs are all distinct"
-)]
+/// What to render: the image size, the window of it, the sampling and the samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// The pixels to render (the whole image, a crop or a farm tile).
+    pub window: Window,
+    /// Sampling and reconstruction.
+    pub sampling: SamplingSettings,
+    /// Index of the first sample (sample shards of several machines start at different
+    /// offsets).
+    pub sample_first: u32,
+    /// Tiles and batches.
+    pub options: RenderOptions,
+}
+
+impl Job {
+    /// The whole image with its own sampling.
+    pub fn whole(
+        width: u32,
+        height: u32,
+        sampling: &SamplingSettings,
+        options: &RenderOptions,
+    ) -> Self {
+        Self {
+            width,
+            height,
+            window: Window::full(width, height),
+            sampling: sampling.clone(),
+            sample_first: 0,
+            options: *options,
+        }
+    }
+
+    /// Samples in the whole job.
+    pub fn total_samples(&self) -> u64 {
+        self.window.pixels() * self.sampling.spp as u64
+    }
+}
+
+/// Render a job tile by tile, all samples of a tile at once; each finished tile goes to
+/// `sink` with its window, in row-major tile order.
 pub fn render(
     renderer: &mut dyn TileRenderer,
-    width: u32,
-    height: u32,
-    window: &Window,
-    sampling: &SamplingSettings,
-    sample_first: u32,
-    options: &RenderOptions,
+    job: &Job,
     progress: &mut dyn FnMut(u64),
-    sink: &mut dyn FnMut(&Window, &[FilmPixel]) -> Result<()>,
+    sink: &mut dyn FnMut(&Window, &TileFilm) -> Result<()>,
 ) -> Result<RenderStats> {
     let start = Instant::now();
-    let image = Window::full(width, height);
-    let reach = filter_reach(sampling.radius);
-    let plan = batches(sample_first, sampling.spp, options.batch_spp);
+    let image = Window::full(job.width, job.height);
+    let reach = filter_reach(job.sampling.radius);
+    let plan = batches(job.sample_first, job.sampling.spp, job.options.batch_spp);
     let mut stats = RenderStats::default();
-    for out in window.tiles(options.tile_size) {
+    for out in job.window.tiles(job.options.tile_size) {
         let trace = out.grown(reach, &image);
         let (film, counts) = renderer.render_tile(&out, &trace, &plan, progress)?;
-        stats.rays.primary += counts.primary;
-        stats.rays.shadow += counts.shadow;
-        stats.rays.secondary += counts.secondary;
+        stats.rays += counts;
+        stats.samples += out.pixels() * job.sampling.spp as u64;
         sink(&out, &film)?;
     }
     stats.seconds = start.elapsed().as_secs_f64();
     Ok(stats)
 }
 
-/// A whole image of film pixels.
+/// Render a job progressively: pass after pass of `batch_spp` samples over the whole
+/// window, until every sample is done or the next pass would end after `deadline`
+/// (at least one pass always runs). Returns the film and the samples per pixel done.
+pub fn render_progressive(
+    renderer: &mut dyn TileRenderer,
+    job: &Job,
+    deadline: Option<Instant>,
+    aovs: bool,
+    progress: &mut dyn FnMut(u64),
+) -> Result<(Film, RenderStats)> {
+    let start = Instant::now();
+    let image = Window::full(job.width, job.height);
+    let reach = filter_reach(job.sampling.radius);
+    let mut film = Film::new(job.window, aovs);
+    let mut stats = RenderStats::default();
+    let passes = batches(job.sample_first, job.sampling.spp, job.options.batch_spp);
+    let mut last_pass = std::time::Duration::ZERO;
+    for (k, &(first, count)) in passes.iter().enumerate() {
+        if let Some(deadline) = deadline {
+            if k > 0 && Instant::now() + last_pass > deadline {
+                break;
+            }
+        }
+        let pass_start = Instant::now();
+        for out in job.window.tiles(job.options.tile_size) {
+            let trace = out.grown(reach, &image);
+            let (tile, counts) = renderer.render_tile(&out, &trace, &[(first, count)], progress)?;
+            stats.rays += counts;
+            stats.samples += out.pixels() * count as u64;
+            film.add(&out, &tile);
+        }
+        last_pass = pass_start.elapsed();
+        stats.spp_done += count;
+    }
+    stats.seconds = start.elapsed().as_secs_f64();
+    Ok((film, stats))
+}
+
+/// A window of film pixels (and AOV sums).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
     /// Which pixels of the image it holds.
     pub window: Window,
-    /// Row-major pixels of the window.
+    /// Row-major sums of the window.
     pub pixels: Vec<FilmPixel>,
+    /// Row-major AOV sums (empty without AOVs).
+    pub aovs: Vec<AovPixel>,
 }
 
 impl Film {
     /// An empty film over a window.
-    pub fn new(window: Window) -> Self {
+    pub fn new(window: Window, aovs: bool) -> Self {
+        let n = window.pixels() as usize;
         Self {
             window,
-            pixels: vec![FilmPixel::default(); window.pixels() as usize],
+            pixels: vec![FilmPixel::default(); n],
+            aovs: vec![AovPixel::default(); if aovs { n } else { 0 }],
         }
+    }
+
+    /// The offset of pixel (x, y) of the image in this film's arrays.
+    fn index(&self, x: u32, y: u32) -> usize {
+        ((y - self.window.y) * self.window.width + (x - self.window.x)) as usize
     }
 
     /// Copy a finished tile in.
-    pub fn put(&mut self, tile: &Window, pixels: &[FilmPixel]) {
+    pub fn put(&mut self, tile: &Window, film: &TileFilm) {
         for row in 0..tile.height {
             let src = (row * tile.width) as usize;
-            let dst = ((tile.y - self.window.y + row) * self.window.width
-                + (tile.x - self.window.x)) as usize;
-            self.pixels[dst..dst + tile.width as usize]
-                .copy_from_slice(&pixels[src..src + tile.width as usize]);
+            let dst = self.index(tile.x, tile.y + row);
+            let n = tile.width as usize;
+            self.pixels[dst..dst + n].copy_from_slice(&film.pixels[src..src + n]);
+            if !self.aovs.is_empty() && !film.aovs.is_empty() {
+                self.aovs[dst..dst + n].copy_from_slice(&film.aovs[src..src + n]);
+            }
         }
     }
 
-    /// Add another film's sums pixel by pixel (sample shards of the same window).
-    pub fn accumulate(&mut self, other: &Film) {
-        for (a, b) in self.pixels.iter_mut().zip(&other.pixels) {
-            a.r += b.r;
-            a.g += b.g;
-            a.b += b.b;
-            a.weight += b.weight;
+    /// Add a tile's sums to the sums here (sample batches and shards).
+    pub fn add(&mut self, tile: &Window, film: &TileFilm) {
+        for row in 0..tile.height {
+            let src = (row * tile.width) as usize;
+            let dst = self.index(tile.x, tile.y + row);
+            for k in 0..tile.width as usize {
+                self.pixels[dst + k].add(&film.pixels[src + k]);
+                if !self.aovs.is_empty() && !film.aovs.is_empty() {
+                    self.aovs[dst + k].add(&film.aovs[src + k]);
+                }
+            }
         }
     }
 
@@ -422,41 +545,22 @@ pub fn render_scene(
         scene.image.max_depth,
         &scene.sampling,
     );
-    let image = Window::full(width, height);
-    let mut film = Film::new(image);
-    let mut sink = |tile: &Window, pixels: &[FilmPixel]| {
+    let job = Job::whole(width, height, &scene.sampling, options);
+    let mut film = Film::new(job.window, false);
+    let mut sink = |tile: &Window, pixels: &TileFilm| {
         film.put(tile, pixels);
         Ok(())
     };
     let (stats, device) = match backend {
         Backend::Gpu(ctx) => {
             let (mut r, options) = crate::gpu::GpuRenderer::new(ctx, &buffers, &frame, options)?;
-            let stats = render(
-                &mut r,
-                width,
-                height,
-                &image,
-                &scene.sampling,
-                0,
-                &options,
-                &mut |_| {},
-                &mut sink,
-            )?;
+            let job = Job { options, ..job };
+            let stats = render(&mut r, &job, &mut |_| {}, &mut sink)?;
             (stats, r.device_name())
         }
         Backend::Cpu(traversal) => {
             let mut r = CpuRenderer::new(&buffers, &frame, traversal);
-            let stats = render(
-                &mut r,
-                width,
-                height,
-                &image,
-                &scene.sampling,
-                0,
-                options,
-                &mut |_| {},
-                &mut sink,
-            )?;
+            let stats = render(&mut r, &job, &mut |_| {}, &mut sink)?;
             (stats, r.device_name())
         }
     };

@@ -298,6 +298,82 @@ pub struct Sample {
     pub b: f32,
 }
 
+/// What a sample's camera ray hit first (written only with AOVs on).
+///
+/// Must be kept in sync with `AovSample` in `shaders/shared/types.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct AovSample {
+    /// Distance along the camera ray to the first hit; negative for a miss.
+    pub depth: f32,
+    /// Shading normal x.
+    pub normal_x: f32,
+    /// Shading normal y.
+    pub normal_y: f32,
+    /// Shading normal z.
+    pub normal_z: f32,
+    /// Albedo (diffuse colour times texture) red.
+    pub albedo_r: f32,
+    /// Albedo green.
+    pub albedo_g: f32,
+    /// Albedo blue.
+    pub albedo_b: f32,
+}
+
+/// A reconstructed pixel's AOV sums.
+///
+/// Must be kept in sync with `AovPixel` in `shaders/shared/types.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct AovPixel {
+    /// Weighted depth sum over samples that hit something.
+    pub depth: f32,
+    /// Weight sum of the samples that hit something.
+    pub hit_weight: f32,
+    /// Weighted normal x sum.
+    pub normal_x: f32,
+    /// Weighted normal y sum.
+    pub normal_y: f32,
+    /// Weighted normal z sum.
+    pub normal_z: f32,
+    /// Weighted albedo red sum.
+    pub albedo_r: f32,
+    /// Weighted albedo green sum.
+    pub albedo_g: f32,
+    /// Weighted albedo blue sum.
+    pub albedo_b: f32,
+}
+
+impl AovPixel {
+    /// Add another pixel's sums.
+    pub fn add(&mut self, o: &AovPixel) {
+        self.depth += o.depth;
+        self.hit_weight += o.hit_weight;
+        self.normal_x += o.normal_x;
+        self.normal_y += o.normal_y;
+        self.normal_z += o.normal_z;
+        self.albedo_r += o.albedo_r;
+        self.albedo_g += o.albedo_g;
+        self.albedo_b += o.albedo_b;
+    }
+
+    /// Normalised values given the film weight: (depth, normal, albedo); depth is
+    /// infinite where no sample hit anything.
+    pub fn resolve(&self, weight: f32) -> (f32, [f32; 3], [f32; 3]) {
+        let depth = if self.hit_weight != 0.0 {
+            self.depth / self.hit_weight
+        } else {
+            f32::INFINITY
+        };
+        let k = if weight != 0.0 { 1.0 / weight } else { 0.0 };
+        (
+            depth,
+            [self.normal_x * k, self.normal_y * k, self.normal_z * k],
+            [self.albedo_r * k, self.albedo_g * k, self.albedo_b * k],
+        )
+    }
+}
+
 /// A reconstructed pixel: the weighted radiance sum and the weight sum.
 ///
 /// Must be kept in sync with `FilmPixel` in `shaders/shared/types.wgsl`.
@@ -315,6 +391,14 @@ pub struct FilmPixel {
 }
 
 impl FilmPixel {
+    /// Add another pixel's sums.
+    pub fn add(&mut self, o: &FilmPixel) {
+        self.r += o.r;
+        self.g += o.g;
+        self.b += o.b;
+        self.weight += o.weight;
+    }
+
     /// The normalised radiance (zero where no sample contributed). Filters with negative
     /// lobes can make the weight sum negative; the ratio is still the normalised value.
     pub fn radiance(&self) -> [f32; 3] {
@@ -332,3 +416,5 @@ impl FilmPixel {
 
 /// `Params::flags`: some material is transparent, so shadow rays look at every crossing.
 pub const PARAMS_TRANSPARENT_SHADOWS: u32 = 1;
+/// `Params::flags`: write AOV samples (depth, normal, albedo) and reconstruct them.
+pub const PARAMS_AOVS: u32 = 2;

@@ -46,6 +46,8 @@ fn pod_structs_match_naga_layouts() {
         fields!(Tile: trace_origin, trace_size, out_origin, out_size, sample_first, sample_count, pad0, pad1),
         fields!(Sample: x, y, r, g, b),
         fields!(FilmPixel: r, g, b, weight),
+        fields!(AovSample: depth, normal_x, normal_y, normal_z, albedo_r, albedo_g, albedo_b),
+        fields!(AovPixel: depth, hit_weight, normal_x, normal_y, normal_z, albedo_r, albedo_g, albedo_b),
     ];
     for (name, size, rust_fields) in structs {
         let (wgsl_size, wgsl_fields) =
@@ -70,7 +72,7 @@ fn bvh_nodes_are_32_bytes() {
 #[test]
 fn wgsl_constants_match_rust() {
     let source = STAGES[0].source();
-    let constants: [(&str, u32); 14] = [
+    let constants: [(&str, u32); 15] = [
         ("NO_VERTEX", NO_VERTEX),
         ("NO_MATERIAL", NO_MATERIAL),
         ("NO_TEXTURE", NO_TEXTURE),
@@ -85,6 +87,7 @@ fn wgsl_constants_match_rust() {
         ("FALLOFF_INVERSE_SQUARE", FALLOFF_INVERSE_SQUARE),
         ("TEXTURE_SRGB", TEXTURE_SRGB),
         ("PARAMS_TRANSPARENT_SHADOWS", PARAMS_TRANSPARENT_SHADOWS),
+        ("PARAMS_AOVS", PARAMS_AOVS),
     ];
     for (name, value) in constants {
         let line = source

@@ -184,15 +184,24 @@ fn offset_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return p + n * (RAY_OFFSET * max(1.0, max(a.x, max(a.y, a.z))));
 }
 
+// The texture colour at a surface (white without a texture).
+fn surface_texture(s: Surface, mat: Material) -> vec3<f32> {
+    if mat.texture == NO_TEXTURE {
+        return vec3<f32>(1.0);
+    }
+    return sample_texture(mat.texture, s.uv * mat.uv_scale).rgb;
+}
+
+// The diffuse colour at a surface (its albedo, for the AOV).
+fn surface_albedo(s: Surface, mat: Material) -> vec3<f32> {
+    return mat.diffuse * surface_texture(s, mat);
+}
+
 // The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
 fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
-    var ambient = mat.ambient;
-    var diffuse = mat.diffuse;
-    if mat.texture != NO_TEXTURE {
-        let c = sample_texture(mat.texture, s.uv * mat.uv_scale).rgb;
-        ambient *= c;
-        diffuse *= c;
-    }
+    let tex = surface_texture(s, mat);
+    let ambient = mat.ambient * tex;
+    let diffuse = mat.diffuse * tex;
     var color = ambient * params.ambient;
     let origin = offset_origin(s.position, s.geo_normal);
     for (var i = 0u; i < params.light_count; i++) {

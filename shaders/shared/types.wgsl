@@ -161,6 +161,33 @@ struct Sample {
     b: f32,
 }
 
+// Must be kept in sync with `AovSample` in src/types.rs.
+// What a sample's camera ray hit first: distance along the ray (negative for a miss),
+// shading normal and albedo (diffuse colour times texture). Written only with AOVs on.
+struct AovSample {
+    depth: f32,
+    normal_x: f32,
+    normal_y: f32,
+    normal_z: f32,
+    albedo_r: f32,
+    albedo_g: f32,
+    albedo_b: f32,
+}
+
+// Must be kept in sync with `AovPixel` in src/types.rs.
+// A reconstructed pixel's AOV sums: depth weighted over the samples that hit something
+// (`hit_weight`), normal and albedo weighted over all (the film's weight).
+struct AovPixel {
+    depth: f32,
+    hit_weight: f32,
+    normal_x: f32,
+    normal_y: f32,
+    normal_z: f32,
+    albedo_r: f32,
+    albedo_g: f32,
+    albedo_b: f32,
+}
+
 // Must be kept in sync with `FilmPixel` in src/types.rs.
 // A reconstructed pixel: the weighted sum of its samples' radiance and the sum of weights.
 struct FilmPixel {
@@ -187,3 +214,4 @@ const FALLOFF_INVERSE_SQUARE: u32 = 1u;
 const TEXTURE_SRGB: u32 = 1u;
 // `Params::flags` bits. Must be kept in sync with the constants in src/types.rs.
 const PARAMS_TRANSPARENT_SHADOWS: u32 = 1u;
+const PARAMS_AOVS: u32 = 2u;

@@ -111,46 +111,120 @@ pub struct DispatchCounts {
     pub secondary: u64,
 }
 
+impl DispatchCounts {
+    /// All rays.
+    pub fn total(&self) -> u64 {
+        self.primary + self.shadow + self.secondary
+    }
+}
+
+impl std::ops::AddAssign for DispatchCounts {
+    fn add_assign(&mut self, o: Self) {
+        self.primary += o.primary;
+        self.shadow += o.shadow;
+        self.secondary += o.secondary;
+    }
+}
+
+/// The samples of one trace dispatch: radiance, and the first hits when AOVs are on.
+#[derive(Clone, Debug, Default)]
+pub struct TracedSamples {
+    /// Every sample, laid out as the trace stage writes them.
+    pub samples: Vec<Sample>,
+    /// Their first hits (empty without AOVs).
+    pub aovs: Vec<AovSample>,
+}
+
 /// Run the trace stage over a tile's trace window (rows in parallel).
-pub fn trace_tile(scene: &SceneView, tile: &Tile) -> (Vec<Sample>, DispatchCounts) {
+pub fn trace_tile(scene: &SceneView, tile: &Tile) -> (TracedSamples, DispatchCounts) {
     let [w, h] = tile.trace_size;
     let spp = tile.sample_count as usize;
+    let row_len = (w as usize * spp).max(1);
+    let aovs = scene.params.flags & PARAMS_AOVS != 0;
     let mut samples = vec![Sample::default(); w as usize * h as usize * spp];
+    let mut aov_samples = vec![AovSample::default(); if aovs { samples.len() } else { 0 }];
+    let mut aov_rows: Vec<&mut [AovSample]> = if aovs {
+        aov_samples.chunks_mut(row_len).collect()
+    } else {
+        (0..h).map(|_| &mut [][..]).collect()
+    };
     let counts: Vec<RayCounts> = samples
-        .par_chunks_mut((w as usize * spp).max(1))
+        .par_chunks_mut(row_len)
+        .zip(aov_rows.par_iter_mut())
         .enumerate()
-        .map(|(y, row)| {
+        .map(|(y, (row, aov_row))| {
             let mut counts = RayCounts::default();
-            for x in 0..w {
-                let out = &mut row[x as usize * spp..(x as usize + 1) * spp];
+            for x in 0..w as usize {
+                let out = &mut row[x * spp..(x + 1) * spp];
+                let aov_out = if aovs {
+                    &mut aov_row[x * spp..(x + 1) * spp]
+                } else {
+                    &mut [][..]
+                };
                 trace::trace_pixel(
                     scene,
                     tile,
-                    tile.trace_origin[0] + x,
+                    tile.trace_origin[0] + x as u32,
                     tile.trace_origin[1] + y as u32,
                     out,
+                    aov_out,
                     &mut counts,
                 );
             }
             counts
         })
         .collect();
+    drop(aov_rows);
     let total = DispatchCounts {
         primary: w as u64 * h as u64 * spp as u64,
         shadow: counts.iter().map(|c| c.shadow).sum(),
         secondary: counts.iter().map(|c| c.secondary).sum(),
     };
-    (samples, total)
+    (
+        TracedSamples {
+            samples,
+            aovs: aov_samples,
+        },
+        total,
+    )
 }
 
-/// Run the reconstruction stage over a tile's output window, adding to `film`.
-pub fn reconstruct_tile(params: &Params, tile: &Tile, samples: &[Sample], film: &mut [FilmPixel]) {
-    let w = tile.out_size[0] as usize;
-    film.par_chunks_mut(w.max(1))
+/// Run the reconstruction stage over a tile's output window, adding to `film` (and to
+/// `aov_film`, which is as long as `film` when AOVs are on and empty otherwise).
+pub fn reconstruct_tile(
+    params: &Params,
+    tile: &Tile,
+    traced: &TracedSamples,
+    film: &mut [FilmPixel],
+    aov_film: &mut [AovPixel],
+) {
+    let w = (tile.out_size[0] as usize).max(1);
+    let mut aov_rows: Vec<&mut [AovPixel]> = if aov_film.is_empty() {
+        (0..film.len().div_ceil(w)).map(|_| &mut [][..]).collect()
+    } else {
+        aov_film.chunks_mut(w).collect()
+    };
+    film.par_chunks_mut(w)
+        .zip(aov_rows.par_iter_mut())
         .enumerate()
-        .for_each(|(y, row)| {
+        .for_each(|(y, (row, aov_row))| {
+            let mut unused = AovPixel::default();
             for (x, px) in row.iter_mut().enumerate() {
-                reconstruct::reconstruct_pixel(params, tile, samples, x as u32, y as u32, px);
+                let aov = if aov_row.is_empty() {
+                    &mut unused
+                } else {
+                    &mut aov_row[x]
+                };
+                reconstruct::reconstruct_pixel_aov(
+                    params,
+                    tile,
+                    &traced.samples,
+                    &traced.aovs,
+                    x as u32,
+                    y as u32,
+                    px,
+                    aov,
+                );
             }
         });
 }

@@ -252,6 +252,19 @@ pub fn offset_origin(p: Vec3, n: Vec3) -> Vec3 {
     p + n * (RAY_OFFSET * 1.0f32.max(a.x.max(a.y.max(a.z))))
 }
 
+/// The texture colour at a surface (white without a texture).
+pub fn surface_texture(scene: &SceneView, s: &Surface, mat: &Material) -> Vec3 {
+    if mat.texture == NO_TEXTURE {
+        return Vec3::ONE;
+    }
+    sample_texture(scene, mat.texture, s.uv * Vec2::from(mat.uv_scale)).truncate()
+}
+
+/// The diffuse colour at a surface (its albedo, for the AOV).
+pub fn surface_albedo(scene: &SceneView, s: &Surface, mat: &Material) -> Vec3 {
+    Vec3::from(mat.diffuse) * surface_texture(scene, s, mat)
+}
+
 /// The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
 pub fn shade_local(
     scene: &SceneView,
@@ -261,13 +274,9 @@ pub fn shade_local(
     counts: &mut RayCounts,
 ) -> Vec3 {
     let p = scene.params;
-    let mut ambient = Vec3::from(mat.ambient);
-    let mut diffuse = Vec3::from(mat.diffuse);
-    if mat.texture != NO_TEXTURE {
-        let c = sample_texture(scene, mat.texture, s.uv * Vec2::from(mat.uv_scale)).truncate();
-        ambient *= c;
-        diffuse *= c;
-    }
+    let tex = surface_texture(scene, s, mat);
+    let ambient = Vec3::from(mat.ambient) * tex;
+    let diffuse = Vec3::from(mat.diffuse) * tex;
     let mut color = ambient * Vec3::from(p.ambient);
     let origin = offset_origin(s.position, s.geo_normal);
     for light in &scene.lights[..p.light_count as usize] {

@@ -4,8 +4,8 @@ use super::SceneView;
 use super::camera::{Ray, camera_ray};
 use super::intersect::{NO_HIT, T_INF};
 use super::sampling::sample_offset;
-use super::shade::{RayCounts, offset_origin, shade_local, surface_at};
-use crate::types::{Sample, Tile};
+use super::shade::{RayCounts, offset_origin, shade_local, surface_albedo, surface_at};
+use crate::types::{AovSample, PARAMS_AOVS, Sample, Tile};
 use glam::Vec3;
 
 /// Deep enough for the ray tree of the largest max_depth.
@@ -36,8 +36,13 @@ pub fn reflect_dir(dir: Vec3, n: Vec3) -> Vec3 {
     dir - 2.0 * dir.dot(n) * n
 }
 
-/// The radiance along a camera ray, walking the ray tree to depth max_depth.
-pub fn trace_radiance(scene: &SceneView, primary: Ray, counts: &mut RayCounts) -> Vec3 {
+/// The radiance along a camera ray, walking the ray tree to depth max_depth, and what
+/// the camera ray hit first.
+pub fn trace_radiance(
+    scene: &SceneView,
+    primary: Ray,
+    counts: &mut RayCounts,
+) -> (Vec3, AovSample) {
     let p = scene.params;
     let mut tasks = [RayTask::default(); TASK_STACK_SIZE];
     tasks[0] = RayTask {
@@ -48,6 +53,10 @@ pub fn trace_radiance(scene: &SceneView, primary: Ray, counts: &mut RayCounts) -
     };
     let mut count = 1;
     let mut color = Vec3::ZERO;
+    let mut primary_aov = AovSample {
+        depth: -1.0,
+        ..Default::default()
+    };
     while count > 0 {
         count -= 1;
         let task = tasks[count];
@@ -62,6 +71,18 @@ pub fn trace_radiance(scene: &SceneView, primary: Ray, counts: &mut RayCounts) -
         }
         let s = surface_at(scene, &ray, &hit);
         let mat = &scene.materials[s.material as usize];
+        if task.depth == 0 {
+            let albedo = surface_albedo(scene, &s, mat);
+            primary_aov = AovSample {
+                depth: hit.t,
+                normal_x: s.normal.x,
+                normal_y: s.normal.y,
+                normal_z: s.normal.z,
+                albedo_r: albedo.x,
+                albedo_g: albedo.y,
+                albedo_b: albedo.z,
+            };
+        }
         let local_weight = 1.0 - mat.reflectivity - mat.transparency;
         if local_weight > 0.0 {
             color += task.weight * local_weight * shade_local(scene, &s, ray.dir, mat, counts);
@@ -97,23 +118,26 @@ pub fn trace_radiance(scene: &SceneView, primary: Ray, counts: &mut RayCounts) -
             counts.secondary += 1;
         }
     }
-    color
+    (color, primary_aov)
 }
 
-/// Trace one pixel's samples of a tile's batch into `out` (`tile.sample_count` of them).
+/// Trace one pixel's samples of a tile's batch into `out` (`tile.sample_count` of them)
+/// and, with AOVs on, their first hits into `aov_out`.
 pub fn trace_pixel(
     scene: &SceneView,
     tile: &Tile,
     px: u32,
     py: u32,
     out: &mut [Sample],
+    aov_out: &mut [AovSample],
     counts: &mut RayCounts,
 ) {
+    let aovs = scene.params.flags & PARAMS_AOVS != 0;
     for (s, sample) in out.iter_mut().enumerate() {
         let offset = sample_offset(scene, px, py, tile.sample_first + s as u32);
         let x = px as f32 + offset.x;
         let y = py as f32 + offset.y;
-        let radiance = trace_radiance(scene, camera_ray(scene, x, y), counts);
+        let (radiance, aov) = trace_radiance(scene, camera_ray(scene, x, y), counts);
         *sample = Sample {
             x,
             y,
@@ -121,5 +145,8 @@ pub fn trace_pixel(
             g: radiance.y,
             b: radiance.z,
         };
+        if aovs {
+            aov_out[s] = aov;
+        }
     }
 }

@@ -140,8 +140,18 @@ impl GpuContext {
         })
     }
 
-    /// Largest storage buffer binding, in bytes.
+    /// Largest storage buffer binding, in bytes: the device's limit, or less when
+    /// `STRAHL_MAX_BINDING_MIB` asks for less (to try out how a scene fits smaller GPUs).
     pub fn max_binding(&self) -> u64 {
+        let cap = std::env::var("STRAHL_MAX_BINDING_MIB")
+            .ok()
+            .and_then(|v| v.trim().parse::<u64>().ok())
+            .map_or(u64::MAX, |mib| mib << 20);
+        self.device_max_binding().min(cap)
+    }
+
+    /// The device's own storage binding limit, in bytes.
+    fn device_max_binding(&self) -> u64 {
         let limits = self.device.limits();
         limits
             .max_storage_buffer_binding_size

@@ -4,12 +4,14 @@
 use super::pipeline::{Kind, StagePipeline};
 use super::shaders::RECONSTRUCT_STAGE;
 
-/// Bindings of the reconstruction stage: params, tile, samples, film.
-const BINDINGS: [(u32, Kind); 4] = [
+/// Bindings of the reconstruction stage: params, tile, samples, film, AOV samples, AOV film.
+const BINDINGS: [(u32, Kind); 6] = [
     (0, Kind::Uniform),
     (1, Kind::Uniform),
     (2, Kind::Read),
     (3, Kind::ReadWrite),
+    (4, Kind::Read),
+    (5, Kind::ReadWrite),
 ];
 
 /// The reconstruction stage's pipeline.

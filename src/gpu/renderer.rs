@@ -5,7 +5,9 @@ use super::GpuContext;
 use crate::buffers::SceneBuffers;
 use crate::cpu::DispatchCounts;
 use crate::error::{Error, Result};
-use crate::render::{Frame, RenderOptions, TileRenderer, Window, filter_reach, tile_batch};
+use crate::render::{
+    Frame, RenderOptions, TileFilm, TileRenderer, Window, filter_reach, tile_batch,
+};
 use crate::types::*;
 use bytemuck::Pod;
 use wgpu::util::DeviceExt;
@@ -18,11 +20,16 @@ pub struct GpuRenderer<'a> {
     tile: wgpu::Buffer,
     samples: wgpu::Buffer,
     film: wgpu::Buffer,
+    aov_film: wgpu::Buffer,
     counters: wgpu::Buffer,
     readback: wgpu::Buffer,
     max_tile_pixels: u64,
     max_batch: u32,
+    aovs: bool,
 }
+
+/// Longest wait for one submission before the render is given up as hung.
+const GPU_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(600);
 
 /// Bytes of the four ray counters.
 const COUNTER_BYTES: u64 = 16;
@@ -88,9 +95,15 @@ impl<'a> GpuRenderer<'a> {
         options.tile_size = tile_side;
         let trace_side = tile_side as u64 + 2 * filter_reach(params.filter_radius) as u64;
         let trace_pixels = trace_side * trace_side;
-        let sample_bytes = size_of::<Sample>() as u64;
+        let aovs = params.flags & PARAMS_AOVS != 0;
+        let sample_bytes = if aovs {
+            size_of::<AovSample>()
+        } else {
+            size_of::<Sample>()
+        } as u64;
         let fit = (max_binding / (trace_pixels * sample_bytes)).max(1) as u32;
         options.batch_spp = options.batch_spp.clamp(1, fit).min(params.spp.max(1));
+        let sample_bytes = size_of::<Sample>() as u64;
         let samples = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("samples"),
             size: trace_pixels * options.batch_spp as u64 * sample_bytes,
@@ -107,6 +120,30 @@ impl<'a> GpuRenderer<'a> {
                 | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        // With AOVs off these are one element each (bindings must not be empty).
+        let aov_samples = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("aov samples"),
+            size: if aovs {
+                trace_pixels * options.batch_spp as u64 * size_of::<AovSample>() as u64
+            } else {
+                size_of::<AovSample>() as u64
+            },
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let aov_film_bytes = if aovs {
+            max_tile_pixels * size_of::<AovPixel>() as u64
+        } else {
+            size_of::<AovPixel>() as u64
+        };
+        let aov_film = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("aov film"),
+            size: aov_film_bytes,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let counters = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("counters"),
             size: COUNTER_BYTES,
@@ -117,7 +154,7 @@ impl<'a> GpuRenderer<'a> {
         });
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: film_bytes + COUNTER_BYTES,
+            size: film_bytes + COUNTER_BYTES + if aovs { aov_film_bytes } else { 0 },
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -140,11 +177,20 @@ impl<'a> GpuRenderer<'a> {
                 &samples,
                 &counters,
                 &sample_table,
+                &aov_samples,
             ],
         );
-        let reconstruct_group = pipelines
-            .reconstruct
-            .bind_group(device, &[&params_buffer, &tile, &samples, &film]);
+        let reconstruct_group = pipelines.reconstruct.bind_group(
+            device,
+            &[
+                &params_buffer,
+                &tile,
+                &samples,
+                &film,
+                &aov_samples,
+                &aov_film,
+            ],
+        );
         if let Some(e) = pollster::block_on(validation.pop()) {
             return Err(Error::Gpu(format!("setting up the render failed: {e}")));
         }
@@ -160,10 +206,12 @@ impl<'a> GpuRenderer<'a> {
             tile,
             samples,
             film,
+            aov_film,
             counters,
             readback,
             max_tile_pixels,
             max_batch: options.batch_spp,
+            aovs,
         };
         Ok((renderer, options))
     }
@@ -218,9 +266,16 @@ impl<'a> GpuRenderer<'a> {
     fn wait(&self) -> Result<()> {
         self.ctx
             .device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: Some(GPU_TIMEOUT),
+            })
             .map(|_| ())
-            .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))
+            .map_err(|e| {
+                Error::Gpu(format!(
+                    "waiting for the GPU failed (device lost or hung?): {e}"
+                ))
+            })
     }
 }
 
@@ -241,7 +296,7 @@ impl TileRenderer for GpuRenderer<'_> {
         trace: &Window,
         batches: &[(u32, u32)],
         progress: &mut dyn FnMut(u64),
-    ) -> Result<(Vec<FilmPixel>, DispatchCounts)> {
+    ) -> Result<(TileFilm, DispatchCounts)> {
         assert!(
             out.pixels() <= self.max_tile_pixels,
             "tile larger than planned"
@@ -249,6 +304,11 @@ impl TileRenderer for GpuRenderer<'_> {
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
         let film_bytes = out.pixels() * size_of::<FilmPixel>() as u64;
+        let aov_bytes = if self.aovs {
+            out.pixels() * size_of::<AovPixel>() as u64
+        } else {
+            0
+        };
         let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
         for (i, &(first, count)) in batches.iter().enumerate() {
             assert!(count <= self.max_batch, "batch larger than planned");
@@ -258,6 +318,9 @@ impl TileRenderer for GpuRenderer<'_> {
             if i == 0 {
                 encoder.clear_buffer(&self.film, 0, Some(film_bytes));
                 encoder.clear_buffer(&self.counters, 0, None);
+                if self.aovs {
+                    encoder.clear_buffer(&self.aov_film, 0, Some(aov_bytes));
+                }
             }
             let pipelines = self.ctx.pipelines();
             pipelines
@@ -277,6 +340,15 @@ impl TileRenderer for GpuRenderer<'_> {
                     film_bytes,
                     COUNTER_BYTES,
                 );
+                if self.aovs {
+                    encoder.copy_buffer_to_buffer(
+                        &self.aov_film,
+                        0,
+                        &self.readback,
+                        film_bytes + COUNTER_BYTES,
+                        aov_bytes,
+                    );
+                }
             }
             queue.submit([encoder.finish()]);
             if batches.len() > 1 {
@@ -288,7 +360,8 @@ impl TileRenderer for GpuRenderer<'_> {
         if let Some(e) = pollster::block_on(errors.pop()) {
             return Err(Error::Gpu(format!("the render failed: {e}")));
         }
-        let slice = self.readback.slice(0..film_bytes + COUNTER_BYTES);
+        let counter_end = film_bytes + COUNTER_BYTES;
+        let slice = self.readback.slice(0..counter_end + aov_bytes);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
@@ -297,21 +370,23 @@ impl TileRenderer for GpuRenderer<'_> {
         rx.recv()
             .map_err(|_| Error::Gpu("the GPU stopped before the readback".into()))?
             .map_err(|e| Error::Gpu(format!("reading the image back failed: {e}")))?;
-        let (film, counts) = {
+        let result = {
             let view = slice
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("reading the image back failed: {e}")))?;
-            let film: Vec<FilmPixel> = bytemuck::cast_slice(&view[..film_bytes as usize]).to_vec();
-            let c: &[u32] = bytemuck::cast_slice(&view[film_bytes as usize..]);
+            let pixels: Vec<FilmPixel> =
+                bytemuck::cast_slice(&view[..film_bytes as usize]).to_vec();
+            let c: &[u32] = bytemuck::cast_slice(&view[film_bytes as usize..counter_end as usize]);
             let counts = DispatchCounts {
                 primary: c[0] as u64,
                 shadow: c[1] as u64,
                 secondary: c[2] as u64,
             };
-            (film, counts)
+            let aovs: Vec<AovPixel> = bytemuck::cast_slice(&view[counter_end as usize..]).to_vec();
+            (TileFilm { pixels, aovs }, counts)
         };
         self.readback.unmap();
-        Ok((film, counts))
+        Ok(result)
     }
 
     fn device_name(&self) -> String {
