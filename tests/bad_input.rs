@@ -295,3 +295,148 @@ fn missing_and_malformed_obj_files() {
     assert!(stderr.contains("bad.obj:5"), "{stderr}");
     assert!(!Path::new(&dir.join("out.png")).exists());
 }
+
+/// Render a one-mesh scene of OBJ text; returns (exit code, stderr).
+fn render_obj(name: &str, obj: &str) -> (Option<i32>, String) {
+    let dir = case_dir(&format!("obj-{name}"));
+    std::fs::write(dir.join("mesh.obj"), obj).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, "[camera]\nposition = [0.0, 0.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[objects]]\ntype = \"mesh\"\nfile = \"mesh.obj\"\n").unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args([
+            "render",
+            "--backend",
+            "cpu",
+            "-q",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "-o",
+        ])
+        .arg(dir.join("out.png"))
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+    (output.status.code(), stderr)
+}
+
+const TRI: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+#[test]
+fn malformed_obj_files_fail_with_file_and_line() {
+    let cases = [
+        ("zero-index", format!("{TRI}f 0 1 2\n"), "mesh.obj:4"),
+        ("out-of-range", format!("{TRI}f 1 2 9\n"), "mesh.obj:4"),
+        (
+            "negative-out-of-range",
+            format!("{TRI}f -1 -2 -9\n"),
+            "mesh.obj:4",
+        ),
+        (
+            "huge-index",
+            format!("{TRI}f 1 2 99999999999999999999\n"),
+            "mesh.obj:4",
+        ),
+        (
+            "nan-vertex",
+            "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n".to_string(),
+            "mesh.obj:2",
+        ),
+        (
+            "inf-vertex",
+            "v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n".to_string(),
+            "mesh.obj:2",
+        ),
+        (
+            "bad-number",
+            "v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n".to_string(),
+            "mesh.obj:2",
+        ),
+        (
+            "short-texcoord",
+            format!("{TRI}vt 0.5\nf 1/1 2/1 3/1\n"),
+            "mesh.obj:4",
+        ),
+        ("no-faces", TRI.to_string(), "no faces"),
+        ("empty", String::new(), "no faces"),
+        ("binary", "\u{0}\u{1}\u{2}\u{fffd}".to_string(), "mesh.obj"),
+    ];
+    for (name, text, expect) in cases {
+        let (code, stderr) = render_obj(name, &text);
+        assert_eq!(code, Some(1), "{name}: {stderr}");
+        assert!(
+            stderr.lines().count() == 1 && stderr.starts_with("error: ") && stderr.contains(expect),
+            "{name}: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn repairable_obj_files_load_with_a_warning() {
+    // Faces with fewer than three corners are skipped; the rest renders.
+    let (code, stderr) = render_obj("short-face", &format!("{TRI}f 1 2\nf 1 2 3\n"));
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains("warning:")
+            && stderr.contains("mesh.obj:4")
+            && stderr.contains("fewer than three"),
+        "{stderr}"
+    );
+    // A missing material library: the scene's (default) material is used.
+    let (code, stderr) = render_obj(
+        "missing-mtl",
+        &format!("mtllib gone.mtl\n{TRI}usemtl x\nf 1 2 3\n"),
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains("warning:") && stderr.contains("gone.mtl"),
+        "{stderr}"
+    );
+    // Negative (relative) indices and polygons are fine.
+    let (code, stderr) = render_obj("relative", &format!("{TRI}v 1 1 0\nf -4 -3 -2 -1\n"));
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+}
+
+#[test]
+fn absurd_sizes_are_refused_before_any_allocation() {
+    let cases = [
+        (
+            "huge-width",
+            with("width = 16", "width = 1000000"),
+            "image.width",
+        ),
+        (
+            "huge-area",
+            with("width = 16", "width = 65536").replacen("height = 12", "height = 65536", 1),
+            "image",
+        ),
+        (
+            "huge-spp",
+            format!("{GOOD}\n[sampling]\nspp = 100000000\n"),
+            "sampling.spp",
+        ),
+        (
+            "huge-depth",
+            with("height = 12", "height = 12\nmax_depth = 1000"),
+            "image.max_depth",
+        ),
+        (
+            "negative-depth",
+            with("height = 12", "height = 12\nmax_depth = -1"),
+            "image.max_depth",
+        ),
+    ];
+    for (name, text, expect) in cases {
+        let start = std::time::Instant::now();
+        fails(name, Some(&text), &[], &[expect]);
+        assert!(
+            start.elapsed().as_secs_f64() < 5.0,
+            "{name} took {:?}",
+            start.elapsed()
+        );
+    }
+}

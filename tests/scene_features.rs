@@ -304,3 +304,31 @@ fn bad_textures_and_materials_are_refused_clearly() {
         "{e}"
     );
 }
+
+#[test]
+fn oversized_textures_are_downscaled_to_fit() {
+    let dir = common::output_dir().join("big-texture");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("wide.png");
+    image::save_buffer(
+        &file,
+        &vec![200u8; 9000 * 4 * 3],
+        9000,
+        4,
+        image::ExtendedColorType::Rgb8,
+    )
+    .unwrap();
+    let text = format!(
+        "{CAMERA}[materials.m]\ntexture = \"{}\"\n[[objects]]\ntype = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"m\"\n",
+        file.display()
+    );
+    let scene = Scene::from_toml(&text, &dir.join("scene.toml")).unwrap();
+    let t = &scene.textures[0];
+    assert!(
+        t.width <= strahl::scene::texture::MAX_TEXTURE_SIDE && t.height >= 1,
+        "{}x{}",
+        t.width,
+        t.height
+    );
+    assert_eq!(t.texels.len(), (t.width * t.height) as usize);
+}

@@ -37,6 +37,12 @@ pub struct ObjFile {
 /// malformed records are refused with the file and line.
 pub fn load(path: &Path) -> Result<ObjFile> {
     let text = std::fs::read(path).map_err(|e| Error::read(path, e))?;
+    parse(&text, path)
+}
+
+/// Read OBJ text that came from `path` (which names it in messages; MTL files resolve
+/// against its folder).
+pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
     let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let options = tobj::LoadOptions {
         single_index: true,
@@ -44,23 +50,31 @@ pub fn load(path: &Path) -> Result<ObjFile> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let mut reader = BufReader::new(text.as_slice());
+    let mut reader = BufReader::new(text);
     let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
         let full = folder.join(mtl_path);
-        match std::fs::File::open(&full) {
-            Ok(f) => tobj::load_mtl_buf(&mut BufReader::new(f)),
+        let text = match std::fs::read(&full) {
+            Ok(t) => t,
             Err(e) => {
                 log::warn!(
                     "{}: material library {} not loaded ({e}); using the scene's material",
                     path.display(),
                     full.display()
                 );
-                Ok((Vec::new(), Default::default()))
+                return Ok((Vec::new(), Default::default()));
             }
+        };
+        if let Err((line, message)) = check_mtl(&text) {
+            log::warn!(
+                "{}:{line}: {message}; material library not loaded, using the scene's material",
+                full.display()
+            );
+            return Ok((Vec::new(), Default::default()));
         }
+        tobj::load_mtl_buf(&mut BufReader::new(text.as_slice()))
     })
     .map_err(|e| {
-        let line = locate_error(&text, &e);
+        let line = locate_error(text, &e);
         Error::Parse {
             location: Location {
                 path: path.to_path_buf(),
@@ -81,6 +95,12 @@ pub fn load(path: &Path) -> Result<ObjFile> {
         }
     };
 
+    if let Some((count, line)) = short_faces(text) {
+        log::warn!(
+            "{}:{line}: {count} face(s) with fewer than three corners skipped",
+            path.display()
+        );
+    }
     let mut mesh = Mesh {
         source: path.to_path_buf(),
         ..Default::default()
@@ -105,7 +125,7 @@ pub fn load(path: &Path) -> Result<ObjFile> {
                 return Err(Error::Parse {
                     location: Location {
                         path: path.to_path_buf(),
-                        line: nth_record_line(&text, "v", base as usize + k),
+                        line: nth_record_line(text, "v", base as usize + k),
                         column: None,
                     },
                     message: format!(
@@ -228,6 +248,37 @@ fn map_file_name(statement: &str) -> (PathBuf, Option<f32>) {
     (PathBuf::from(file), strength)
 }
 
+/// Check the MTL records that tobj cannot read safely (a colour with fewer than three
+/// numbers makes it panic): the 1-based line and what is wrong.
+fn check_mtl(text: &[u8]) -> Result<(), (usize, String)> {
+    for (k, raw) in text.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(raw);
+        let mut words = line.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        if matches!(key, "Ka" | "Kd" | "Ks" | "Ke") {
+            let numbers = words.take(3).filter(|w| w.parse::<f32>().is_ok()).count();
+            if numbers < 3 {
+                return Err((k + 1, format!("`{key}` needs three numbers")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// How many `f` records have fewer than three corners, and the line of the first.
+fn short_faces(text: &[u8]) -> Option<(usize, usize)> {
+    let mut found = None;
+    for (k, raw) in text.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(raw);
+        let mut words = line.split_whitespace();
+        if words.next() == Some("f") && words.count() < 3 {
+            let (count, first) = found.unwrap_or((0, k + 1));
+            found = Some((count + 1, first));
+        }
+    }
+    found
+}
+
 /// The 1-based line of the `n`-th (0-based) record starting with `keyword`.
 fn nth_record_line(text: &[u8], keyword: &str, n: usize) -> Option<usize> {
     let mut seen = 0;
@@ -273,7 +324,7 @@ fn locate_error(text: &[u8], error: &tobj::LoadError) -> Option<usize> {
             }
             "vt" => {
                 vt += 1;
-                keywords.contains(&"vt") && !parses_floats(&rest, 1, 3)
+                keywords.contains(&"vt") && !parses_floats(&rest, 2, 3)
             }
             "vn" => {
                 vn += 1;
