@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod assets;
+pub mod bench;
 pub mod buffers;
 pub mod bvh;
 pub mod cpu;

@@ -34,6 +34,9 @@ enum Command {
     /// Compare two images: RMSE, PSNR, share of pixels over a threshold; exit status 1
     /// when over --max-rmse (2 on errors).
     Diff(DiffArgs),
+    /// Measure whole renders: parse, BVH build, pipelines, first and median frame, rays,
+    /// Mrays/s, BVH statistics and peak host memory, per scene and backend.
+    Bench(BenchArgs),
     /// List the GPU adapters wgpu finds (name, backend, type).
     Info,
     /// Reproduce the report's sampling study (chapter 7): images, contact sheets, sample
@@ -89,6 +92,38 @@ struct StudyArgs {
     /// Number of seeds each error is averaged over.
     #[arg(long, default_value_t = 4)]
     seeds: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum BenchBackends {
+    /// The GPU path.
+    Gpu,
+    /// The CPU twin.
+    Cpu,
+    /// Both, GPU first.
+    Both,
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Scene files.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    /// Which backends to measure.
+    #[arg(long, value_enum, default_value_t = BenchBackends::Both)]
+    backend: BenchBackends,
+    /// Frames to time after the first (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    frames: u32,
+    /// Print one JSON object per scene and backend instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Side of the square tiles rendered per dispatch, in pixels (0: chosen by device).
+    #[arg(long, default_value_t = 0)]
+    tile_size: u32,
+    /// How the BVH is built.
+    #[arg(long, value_enum, default_value_t = BvhChoice::Sah)]
+    bvh: BvhChoice,
 }
 
 #[derive(clap::Args)]
@@ -180,8 +215,9 @@ struct RenderArgs {
     /// How the BVH is built.
     #[arg(long, value_enum, default_value_t = BvhChoice::Sah)]
     bvh: BvhChoice,
-    /// Side of the square tiles rendered per dispatch, in pixels.
-    #[arg(long, default_value_t = RenderOptions::default().tile_size)]
+    /// Side of the square tiles rendered per dispatch, in pixels (0: 512 on GPUs and the
+    /// CPU backend, 2048 on CPU adapters such as lavapipe).
+    #[arg(long, default_value_t = 0)]
     tile_size: u32,
     /// Most samples per pixel in one dispatch.
     #[arg(long, default_value_t = RenderOptions::default().batch_spp)]
@@ -199,6 +235,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render_command(*args),
         Command::Merge(args) => merge_command(args),
         Command::Diff(args) => return diff_command(args),
+        Command::Bench(args) => bench_command(args),
         Command::Info => info_command(),
         Command::Study(args) => study_command(args),
         Command::Assets { dir } => assets_command(&dir),
@@ -250,6 +287,54 @@ fn info_command() -> anyhow::Result<()> {
     }
     for a in adapters {
         println!("{}", strahl::gpu::describe(&a));
+    }
+    Ok(())
+}
+
+fn bench_command(args: BenchArgs) -> anyhow::Result<()> {
+    use strahl::bench::{BenchBackend, bench};
+    if args.frames == 0 || args.frames > 1000 {
+        return Err(arg_error(
+            "--frames",
+            format!("must be from 1 to 1000 (got {})", args.frames),
+        )
+        .into());
+    }
+    if args.bvh == BvhChoice::None {
+        return Err(arg_error("--bvh", "bench measures BVH traversal; use sah or median").into());
+    }
+    let backends: Vec<BenchBackend> = match args.backend {
+        BenchBackends::Gpu => vec![BenchBackend::Gpu],
+        BenchBackends::Cpu => vec![BenchBackend::Cpu],
+        BenchBackends::Both => vec![BenchBackend::Gpu, BenchBackend::Cpu],
+    };
+    let gpu = if backends.contains(&BenchBackend::Gpu) {
+        Some(GpuContext::new()?)
+    } else {
+        None
+    };
+    let options = RenderOptions {
+        tile_size: if args.tile_size == 0 {
+            0
+        } else {
+            args.tile_size.clamp(8, 4096)
+        },
+        ..RenderOptions::default()
+    };
+    let mut accel = AccelOptions::default();
+    if args.bvh == BvhChoice::Median {
+        accel.blas.method = SplitMethod::Median;
+        accel.tlas.method = SplitMethod::Median;
+    }
+    for scene in &args.scenes {
+        for &backend in &backends {
+            let result = bench(scene, backend, gpu.as_ref(), args.frames, &options, &accel)?;
+            if args.json {
+                println!("{}", result.json());
+            } else {
+                println!("{}", result.text());
+            }
+        }
     }
     Ok(())
 }

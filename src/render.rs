@@ -52,9 +52,10 @@ impl Window {
         }
     }
 
-    /// The window split into tiles of at most `size` x `size`, row by row.
+    /// The window split into tiles of at most `size` x `size`, row by row
+    /// ([`AUTO_TILE`] means [`GPU_TILE`]).
     pub fn tiles(&self, size: u32) -> Vec<Window> {
-        let size = size.max(1);
+        let size = if size == AUTO_TILE { GPU_TILE } else { size };
         let mut out = Vec::new();
         for ty in (0..self.height).step_by(size as usize) {
             for tx in (0..self.width).step_by(size as usize) {
@@ -70,10 +71,19 @@ impl Window {
     }
 }
 
+/// Tile side that `RenderOptions::tile_size` asks for to let the backend choose.
+pub const AUTO_TILE: u32 = 0;
+/// The tile side chosen for GPUs (short dispatches, below driver watchdogs) and the CPU.
+pub const GPU_TILE: u32 = 512;
+/// The tile side chosen for CPU adapters such as lavapipe, which have no watchdog and
+/// pay per dispatch (Mesa 22.3's lavapipe also leaks about 2 MB per dispatch of the
+/// trace stage; see docs/performance.md).
+pub const CPU_ADAPTER_TILE: u32 = 2048;
+
 /// How a render is cut into dispatches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RenderOptions {
-    /// Side of the square output tiles, in pixels.
+    /// Side of the square output tiles, in pixels ([`AUTO_TILE`]: the backend chooses).
     pub tile_size: u32,
     /// Most samples per pixel in one dispatch.
     pub batch_spp: u32,
@@ -82,7 +92,7 @@ pub struct RenderOptions {
 impl Default for RenderOptions {
     fn default() -> Self {
         Self {
-            tile_size: 512,
+            tile_size: AUTO_TILE,
             batch_spp: 16,
         }
     }

@@ -597,7 +597,7 @@ fn bad_production_flags_are_refused() {
         (&["--aov", "depth,motion"], "--aov"),
         (&["--progress", "fancy"], "--progress"),
         (&["--max-depth", "99"], "--max-depth"),
-        (&["--tile-size", "0"], "--tile-size"),
+        (&["--tile-size", "5000"], "--tile-size"),
         (&["--spp", "70000"], "--spp"),
     ];
     for (extra, flag) in cases {

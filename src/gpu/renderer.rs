@@ -91,7 +91,13 @@ impl<'a> GpuRenderer<'a> {
 
         // Working buffers sized for the largest tile and batch that fit a binding.
         let mut options = *options;
-        let tile_side = options.tile_size.clamp(8, 4096);
+        let tile_side = match options.tile_size {
+            crate::render::AUTO_TILE if ctx.info.device_type == wgpu::DeviceType::Cpu => {
+                crate::render::CPU_ADAPTER_TILE
+            }
+            crate::render::AUTO_TILE => crate::render::GPU_TILE,
+            t => t.clamp(8, 4096),
+        };
         options.tile_size = tile_side;
         let trace_side = tile_side as u64 + 2 * filter_reach(params.filter_radius) as u64;
         let trace_pixels = trace_side * trace_side;

@@ -302,7 +302,7 @@ fn render(
     scene.image.height = height;
     scene.sampling = sampling;
     let options = RenderOptions {
-        tile_size: 512,
+        tile_size: crate::render::AUTO_TILE,
         batch_spp: 64,
     };
     let (film, _, _) = render_scene(&scene, &AccelOptions::default(), backend, &options)?;
