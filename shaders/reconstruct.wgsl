@@ -6,7 +6,7 @@
 @group(0) @binding(1) var<uniform> tile: Tile;
 @group(0) @binding(2) var<storage, read> samples: array<Sample>;
 @group(0) @binding(3) var<storage, read_write> film: array<FilmPixel>;
-// Only with PARAMS_AOVS: the samples' first hits and the pixels' AOV sums.
+// Only with AOVS: the samples' first hits and the pixels' AOV sums.
 @group(0) @binding(4) var<storage, read> aov_samples: array<AovSample>;
 @group(0) @binding(5) var<storage, read_write> aov_film: array<AovPixel>;
 
@@ -27,7 +27,7 @@ fn filter_1d(x: f32) -> f32 {
     if x < -r || x >= r {
         return 0.0;
     }
-    switch params.filter_kind {
+    switch FILTER {
         case FILTER_TRIANGLE: {
             return max(0.0, 1.0 - abs(x) / r);
         }
@@ -67,7 +67,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let y0 = max(py - reach, i32(tile.trace_origin.y));
     let x1 = min(px + reach, i32(tile.trace_origin.x + tile.trace_size.x) - 1);
     let y1 = min(py + reach, i32(tile.trace_origin.y + tile.trace_size.y) - 1);
-    let aovs = (params.flags & PARAMS_AOVS) != 0u;
+    let aovs = AOVS;
     var sum = vec4<f32>(0.0);
     // depth, hit weight, normal, albedo
     var depth = vec2<f32>(0.0);

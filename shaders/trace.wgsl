@@ -55,6 +55,9 @@ fn reflect_dir(dir: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 // colour = (1 - reflect - transparency) * local + reflect * trace(reflected)
 //          + transparency * trace(refracted), to depth max_depth.
 fn trace_radiance(primary: Ray) -> vec3<f32> {
+    if !RAY_TREE {
+        return trace_primary(primary);
+    }
     var tasks: array<RayTask, TASK_STACK_SIZE>;
     tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0));
     var count = 1u;
@@ -74,7 +77,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
         }
         let s = surface_at(ray, hit);
         let mat = materials[s.material];
-        if task.depth == 0u {
+        if AOVS && task.depth == 0u {
             let albedo = surface_albedo(s, mat);
             primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
         }
@@ -107,6 +110,27 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
     return color;
 }
 
+// The radiance along a camera ray when no secondary ray is traced (RAY_TREE off): the
+// same as `trace_radiance`'s first step.
+fn trace_primary(ray: Ray) -> vec3<f32> {
+    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let hit = traverse(ray.origin, ray.dir, T_INF, false).hit;
+    if hit.object == NO_HIT {
+        return params.background;
+    }
+    let s = surface_at(ray, hit);
+    let mat = materials[s.material];
+    if AOVS {
+        let albedo = surface_albedo(s, mat);
+        primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
+    }
+    let local_weight = 1.0 - mat.reflectivity - mat.transparency;
+    if local_weight > 0.0 {
+        return local_weight * shade_local(s, ray.dir, mat);
+    }
+    return vec3<f32>(0.0);
+}
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= tile.trace_size.x || id.y >= tile.trace_size.y {
@@ -121,7 +145,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let y = f32(py) + offset.y;
         let radiance = trace_radiance(camera_ray(x, y));
         samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
-        if (params.flags & PARAMS_AOVS) != 0u {
+        if AOVS {
             aov_samples[base + s] = primary_aov;
         }
     }

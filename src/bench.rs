@@ -125,7 +125,7 @@ pub fn bench(
     let (first, adapter, last) = match (backend, gpu) {
         (BenchBackend::Gpu, Some(ctx)) => {
             let t = Instant::now();
-            ctx.pipelines();
+            ctx.pipelines(&frame_data.features);
             pipeline_s = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let (mut r, o) = GpuRenderer::new(ctx, &buffers, &frame_data, options)?;

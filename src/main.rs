@@ -588,10 +588,13 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
         Some(t) => Some(job::parse_duration(t).map_err(|m| arg_error("--time-limit", m))?),
         None => None,
     };
-    if args.tile_size == 0 || args.tile_size > 4096 {
+    if args.tile_size > 4096 {
         return Err(arg_error(
             "--tile-size",
-            format!("must be from 1 to 4096 (got {})", args.tile_size),
+            format!(
+                "must be from 1 to 4096, or 0 for the device's choice (got {})",
+                args.tile_size
+            ),
         )
         .into());
     }

@@ -103,13 +103,109 @@ pub fn filter_reach(radius: f32) -> u32 {
     (radius - 0.5).ceil().max(0.0) as u32
 }
 
-/// What a render needs besides the scene's buffers: its constants and sample tables.
+/// Which parts of the trace the scene uses: the twin of the pipeline-overridable
+/// constants in `shaders/shared/features.wgsl`. Turning a part off only skips work whose
+/// result would not change the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Features {
+    /// Walk the top-level BVH (off: the scene is one mesh in world space).
+    pub two_level: bool,
+    /// Analytic primitives exist.
+    pub analytic: bool,
+    /// Some triangle has vertex attributes.
+    pub vertex_attributes: bool,
+    /// Some material has a colour texture.
+    pub textures: bool,
+    /// Some material has a bump map.
+    pub bump: bool,
+    /// Some material has a specular colour.
+    pub specular: bool,
+    /// Secondary rays are traced.
+    pub ray_tree: bool,
+    /// Shadow rays look at every crossing.
+    pub transparent_shadows: bool,
+    /// AOVs are written.
+    pub aovs: bool,
+    /// `SamplerKind` as a number.
+    pub sampler: u32,
+    /// `FilterKind` as a number.
+    pub filter: u32,
+}
+
+impl Features {
+    /// Every part on (the general shader), with the given sampler and filter.
+    pub fn all(sampler: u32, filter: u32) -> Self {
+        Self {
+            two_level: true,
+            analytic: true,
+            vertex_attributes: true,
+            textures: true,
+            bump: true,
+            specular: true,
+            ray_tree: true,
+            transparent_shadows: true,
+            aovs: true,
+            sampler,
+            filter,
+        }
+    }
+
+    /// What a scene's buffers and constants need.
+    pub fn of(buffers: &SceneBuffers, params: &Params) -> Self {
+        use crate::types::{NO_MATERIAL, NO_TEXTURE, OBJECT_MESH};
+        let one_world_mesh = buffers.objects.len() == 1
+            && buffers.unbounded_count == 0
+            && buffers.objects[0].kind == OBJECT_MESH
+            && buffers.objects[0].material == NO_MATERIAL
+            && buffers.objects[0].world_to_object
+                == crate::scene::transform::affine_rows(&glam::Mat4::IDENTITY);
+        let m = &buffers.materials;
+        Self {
+            two_level: !one_world_mesh,
+            analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
+            vertex_attributes: !buffers.vertices.is_empty(),
+            textures: m.iter().any(|m| m.texture != NO_TEXTURE),
+            bump: m.iter().any(|m| m.bump != NO_TEXTURE),
+            specular: m.iter().any(|m| m.specular.iter().any(|&c| c > 0.0)),
+            ray_tree: params.max_depth > 0
+                && m.iter()
+                    .any(|m| m.reflectivity > 0.0 || m.transparency > 0.0),
+            transparent_shadows: params.flags & PARAMS_TRANSPARENT_SHADOWS != 0,
+            aovs: params.flags & PARAMS_AOVS != 0,
+            sampler: params.sampler_kind,
+            filter: params.filter_kind,
+        }
+    }
+
+    /// The pipeline constants of `shaders/shared/features.wgsl`.
+    pub fn constants(&self) -> Vec<(&'static str, f64)> {
+        let b = |v: bool| if v { 1.0 } else { 0.0 };
+        vec![
+            ("TWO_LEVEL", b(self.two_level)),
+            ("ANALYTIC", b(self.analytic)),
+            ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
+            ("TEXTURES", b(self.textures)),
+            ("BUMP", b(self.bump)),
+            ("SPECULAR", b(self.specular)),
+            ("RAY_TREE", b(self.ray_tree)),
+            ("TRANSPARENT_SHADOWS", b(self.transparent_shadows)),
+            ("AOVS", b(self.aovs)),
+            ("SAMPLER", self.sampler as f64),
+            ("FILTER", self.filter as f64),
+        ]
+    }
+}
+
+/// What a render needs besides the scene's buffers: its constants, sample tables and
+/// the parts of the trace it uses.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
     /// The scene constants.
     pub params: Params,
     /// Poisson disk patterns (one point when the sampler needs none).
     pub sample_table: Vec<[f32; 2]>,
+    /// The parts of the trace the scene uses.
+    pub features: Features,
 }
 
 /// The frame of a render at `width` x `height` with the given sampling (AOVs off).
@@ -141,9 +237,11 @@ pub fn frame_with_aovs(
     let (sample_table, points, patterns) = crate::film::sample_table(sampling);
     params.table_points = points;
     params.table_patterns = patterns;
+    let features = Features::of(buffers, &params);
     Frame {
         params,
         sample_table,
+        features,
     }
 }
 

@@ -20,7 +20,7 @@ fn visit_analytic(index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, r
         let t = c.t[i];
         if t > 0.0 && t < (*result).hit.t {
             if shadow {
-                if (params.flags & PARAMS_TRANSPARENT_SHADOWS) == 0u {
+                if !TRANSPARENT_SHADOWS {
                     (*result).transmittance = 0.0;
                     return true;
                 }
@@ -41,9 +41,11 @@ fn visit_analytic(index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, r
 // opaque surface. `dir` need not be unit length: t is measured in units of it.
 fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trace {
     var result = Trace(no_hit(t_max), 1.0);
-    for (var i = params.unbounded_first; i < params.unbounded_first + params.unbounded_count; i++) {
-        if visit_analytic(i, origin, dir, shadow, &result) {
-            return result;
+    if ANALYTIC {
+        for (var i = params.unbounded_first; i < params.unbounded_first + params.unbounded_count; i++) {
+            if visit_analytic(i, origin, dir, shadow, &result) {
+                return result;
+            }
         }
     }
     if params.tlas_size == 0u {
@@ -63,6 +65,11 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
     var instance = 0u;
     var instance_material = NO_MATERIAL;
     var index = 0u;
+    if !TWO_LEVEL {
+        // One mesh in world space: straight into its BVH, never back out.
+        blas_sp = 0u;
+        index = objects[0].root;
+    }
     loop {
         let node = nodes[index];
         if node.prim_count == 0u {
@@ -88,12 +95,12 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
                 }
                 continue;
             }
-        } else if blas_sp != NO_HIT {
+        } else if !TWO_LEVEL || blas_sp != NO_HIT {
             for (var k = node.left_first; k < node.left_first + node.prim_count; k++) {
                 let r = intersect_triangle(triangles[k], o, d, result.hit.t);
                 if r.x != T_INF {
                     if shadow {
-                        if (params.flags & PARAMS_TRANSPARENT_SHADOWS) == 0u {
+                        if !TRANSPARENT_SHADOWS {
                             result.transmittance = 0.0;
                             return result;
                         }
@@ -121,11 +128,11 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
                 index = obj.root;
                 continue;
             }
-            if visit_analytic(k, origin, dir, shadow, &result) {
+            if ANALYTIC && visit_analytic(k, origin, dir, shadow, &result) {
                 return result;
             }
         }
-        if sp == blas_sp {
+        if TWO_LEVEL && sp == blas_sp {
             // The instance's BVH is done: back to the world ray.
             o = origin;
             d = dir;

@@ -65,7 +65,7 @@ fn fract2(p: vec2<f32>) -> vec2<f32> {
 // The offset in [0, 1)^2 of sample `index` of pixel (px, py).
 fn sample_offset(px: u32, py: u32, index: u32) -> vec2<f32> {
     let pixel = hash3(px, py, params.seed);
-    switch params.sampler_kind {
+    switch SAMPLER {
         case SAMPLER_RANDOM: {
             let h = hash3(pixel, index, 0x68bc21ebu);
             return vec2<f32>(unit_float(h), unit_float(pcg_hash(h)));

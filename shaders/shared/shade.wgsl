@@ -117,43 +117,55 @@ fn bump_normal(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, ma
 
 // The surface at a hit: position, facing normals, texture coordinate and material.
 fn surface_at(ray: Ray, hit: Hit) -> Surface {
-    let obj = objects[hit.object];
+    // Without TWO_LEVEL the only object is a mesh in world space (identity transform).
+    var obj: Object;
+    if TWO_LEVEL {
+        obj = objects[hit.object];
+    }
     var s: Surface;
     s.position = ray.origin + hit.t * ray.dir;
+    s.uv = vec2<f32>(0.0);
     var n_obj: vec3<f32>;
     var ns_obj: vec3<f32>;
     var dpdu = vec3<f32>(0.0);
     var dpdv = vec3<f32>(0.0);
-    if hit.prim != NO_HIT {
+    if !ANALYTIC || hit.prim != NO_HIT {
         let tri = triangles[hit.prim];
-        let sh = shading[hit.prim];
         n_obj = cross(tri.e1, tri.e2);
         ns_obj = n_obj;
         let w = 1.0 - hit.u - hit.v;
         var uv0 = vec2<f32>(0.0, 0.0);
         var uv1 = vec2<f32>(1.0, 0.0);
         var uv2 = vec2<f32>(0.0, 1.0);
-        if sh.vertex0 != NO_VERTEX {
-            let a = vertices[sh.vertex0];
-            let b = vertices[sh.vertex1];
-            let c = vertices[sh.vertex2];
-            let n = w * a.normal + hit.u * b.normal + hit.v * c.normal;
-            if dot(n, n) > 0.0 {
-                ns_obj = n;
+        if VERTEX_ATTRIBUTES {
+            let sh = shading[hit.prim];
+            if sh.vertex0 != NO_VERTEX {
+                let a = vertices[sh.vertex0];
+                let b = vertices[sh.vertex1];
+                let c = vertices[sh.vertex2];
+                let n = w * a.normal + hit.u * b.normal + hit.v * c.normal;
+                if dot(n, n) > 0.0 {
+                    ns_obj = n;
+                }
+                uv0 = vec2<f32>(a.u, a.v);
+                uv1 = vec2<f32>(b.u, b.v);
+                uv2 = vec2<f32>(c.u, c.v);
             }
-            uv0 = vec2<f32>(a.u, a.v);
-            uv1 = vec2<f32>(b.u, b.v);
-            uv2 = vec2<f32>(c.u, c.v);
         }
-        s.uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
-        let duv1 = uv1 - uv0;
-        let duv2 = uv2 - uv0;
-        let det = duv1.x * duv2.y - duv1.y * duv2.x;
-        if det != 0.0 {
-            dpdu = (duv2.y * tri.e1 - duv1.y * tri.e2) / det;
-            dpdv = (duv1.x * tri.e2 - duv2.x * tri.e1) / det;
+        if TEXTURES || BUMP {
+            s.uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
+            let duv1 = uv1 - uv0;
+            let duv2 = uv2 - uv0;
+            let det = duv1.x * duv2.y - duv1.y * duv2.x;
+            if det != 0.0 {
+                dpdu = (duv2.y * tri.e1 - duv1.y * tri.e2) / det;
+                dpdv = (duv1.x * tri.e2 - duv2.x * tri.e1) / det;
+            }
         }
-        s.material = select(tri.material, obj.material, obj.material != NO_MATERIAL);
+        s.material = tri.material;
+        if TWO_LEVEL && obj.material != NO_MATERIAL {
+            s.material = obj.material;
+        }
     } else {
         let p = to_object_point(obj, ray.origin) + hit.t * to_object_vector(obj, ray.dir);
         let f = analytic_frame(obj.kind, hit.part, p);
@@ -164,12 +176,24 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
         dpdv = f.dpdv;
         s.material = obj.material;
     }
-    let mat = materials[s.material];
-    let ng = normalize(to_world_normal(obj, n_obj));
-    var ns = normalize(to_world_normal(obj, ns_obj));
-    if mat.bump != NO_TEXTURE {
-        let scale = mat.uv_scale;
-        ns = bump_normal(ns, s.uv * scale, to_world_vector(obj, dpdu) / scale.x, to_world_vector(obj, dpdv) / scale.y, mat);
+    var ng = normalize(n_obj);
+    var ns = normalize(ns_obj);
+    if TWO_LEVEL {
+        ng = normalize(to_world_normal(obj, n_obj));
+        ns = normalize(to_world_normal(obj, ns_obj));
+    }
+    if BUMP {
+        let mat = materials[s.material];
+        if mat.bump != NO_TEXTURE {
+            let scale = mat.uv_scale;
+            var tu = dpdu;
+            var tv = dpdv;
+            if TWO_LEVEL {
+                tu = to_world_vector(obj, dpdu);
+                tv = to_world_vector(obj, dpdv);
+            }
+            ns = bump_normal(ns, s.uv * scale, tu / scale.x, tv / scale.y, mat);
+        }
     }
     s.front = dot(ng, ray.dir) < 0.0;
     let facing = select(-1.0, 1.0, s.front);
@@ -186,7 +210,7 @@ fn offset_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 
 // The texture colour at a surface (white without a texture).
 fn surface_texture(s: Surface, mat: Material) -> vec3<f32> {
-    if mat.texture == NO_TEXTURE {
+    if !TEXTURES || mat.texture == NO_TEXTURE {
         return vec3<f32>(1.0);
     }
     return sample_texture(mat.texture, s.uv * mat.uv_scale).rgb;
@@ -236,7 +260,7 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
         let r = 2.0 * n_dot_l * s.normal - l;
         let r_dot_v = -dot(r, dir);
         var specular = vec3<f32>(0.0);
-        if r_dot_v > 0.0 {
+        if SPECULAR && r_dot_v > 0.0 {
             specular = mat.specular * pow(r_dot_v, mat.shininess);
         }
         color += transmittance * intensity * (diffuse * n_dot_l + specular);

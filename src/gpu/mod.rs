@@ -20,8 +20,10 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     /// What the adapter is.
     pub info: wgpu::AdapterInfo,
-    /// The stages' pipelines, compiled on first use.
-    pipelines: std::sync::OnceLock<Pipelines>,
+    /// The stages' pipelines for each set of features, compiled on first use.
+    pipelines: std::sync::Mutex<
+        std::collections::HashMap<crate::render::Features, std::sync::Arc<Pipelines>>,
+    >,
 }
 
 /// The compiled pipelines of every stage.
@@ -127,17 +129,24 @@ impl GpuContext {
             device,
             queue,
             info,
-            pipelines: std::sync::OnceLock::new(),
+            pipelines: Default::default(),
         })
     }
 
-    /// The stages' pipelines (compiled once per device; the driver may compile again on
-    /// the first dispatch).
-    pub fn pipelines(&self) -> &Pipelines {
-        self.pipelines.get_or_init(|| Pipelines {
-            trace: trace::pipeline(&self.device),
-            reconstruct: reconstruct::pipeline(&self.device),
-        })
+    /// The stages' pipelines specialised to `features` (compiled once per device and
+    /// features; lavapipe compiles again on the first dispatch).
+    pub fn pipelines(&self, features: &crate::render::Features) -> std::sync::Arc<Pipelines> {
+        let mut cache = self.pipelines.lock().expect("not poisoned");
+        cache
+            .entry(*features)
+            .or_insert_with(|| {
+                let constants = features.constants();
+                std::sync::Arc::new(Pipelines {
+                    trace: trace::pipeline(&self.device, &constants),
+                    reconstruct: reconstruct::pipeline(&self.device, &constants),
+                })
+            })
+            .clone()
     }
 
     /// Largest storage buffer binding, in bytes: the device's limit, or less when

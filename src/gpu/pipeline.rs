@@ -44,11 +44,12 @@ pub struct StagePipeline {
 }
 
 impl StagePipeline {
-    /// Compile a stage with explicit bindings.
+    /// Compile a stage with explicit bindings and pipeline-overridable constants.
     pub fn new(
         device: &wgpu::Device,
         stage: super::shaders::Stage,
         bindings: &[(u32, Kind)],
+        constants: &[(&str, f64)],
     ) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(stage.name),
@@ -68,7 +69,10 @@ impl StagePipeline {
             layout: Some(&pipeline_layout),
             module: &module,
             entry_point: Some("main"),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants,
+                ..Default::default()
+            },
             cache: None,
         });
         Self { layout, pipeline }

@@ -15,6 +15,6 @@ const BINDINGS: [(u32, Kind); 6] = [
 ];
 
 /// The reconstruction stage's pipeline.
-pub fn pipeline(device: &wgpu::Device) -> StagePipeline {
-    StagePipeline::new(device, RECONSTRUCT_STAGE, &BINDINGS)
+pub fn pipeline(device: &wgpu::Device, constants: &[(&str, f64)]) -> StagePipeline {
+    StagePipeline::new(device, RECONSTRUCT_STAGE, &BINDINGS, constants)
 }

@@ -15,6 +15,7 @@ use wgpu::util::DeviceExt;
 /// The device-side scene and the per-tile working buffers.
 pub struct GpuRenderer<'a> {
     ctx: &'a GpuContext,
+    pipelines: std::sync::Arc<super::Pipelines>,
     trace_group: wgpu::BindGroup,
     reconstruct_group: wgpu::BindGroup,
     tile: wgpu::Buffer,
@@ -98,6 +99,8 @@ impl<'a> GpuRenderer<'a> {
             crate::render::AUTO_TILE => crate::render::GPU_TILE,
             t => t.clamp(8, 4096),
         };
+        // No tile larger than the image: small images get bigger sample batches.
+        let tile_side = tile_side.min(params.width.max(params.height).max(8));
         options.tile_size = tile_side;
         let trace_side = tile_side as u64 + 2 * filter_reach(params.filter_radius) as u64;
         let trace_pixels = trace_side * trace_side;
@@ -165,7 +168,7 @@ impl<'a> GpuRenderer<'a> {
             mapped_at_creation: false,
         });
 
-        let pipelines = ctx.pipelines();
+        let pipelines = ctx.pipelines(&frame.features);
         let trace_group = pipelines.trace.bind_group(
             device,
             &[
@@ -207,6 +210,7 @@ impl<'a> GpuRenderer<'a> {
         }
         let renderer = Self {
             ctx,
+            pipelines: pipelines.clone(),
             trace_group,
             reconstruct_group,
             tile,
@@ -253,11 +257,9 @@ impl<'a> GpuRenderer<'a> {
             .queue
             .write_buffer(&self.tile, 0, bytemuck::bytes_of(&tile));
         let mut encoder = device.create_command_encoder(&Default::default());
-        self.ctx.pipelines().trace.dispatch(
-            &mut encoder,
-            &self.trace_group,
-            [trace.width, trace.height],
-        );
+        self.pipelines
+            .trace
+            .dispatch(&mut encoder, &self.trace_group, [trace.width, trace.height]);
         encoder.copy_buffer_to_buffer(&self.samples, 0, &staging, 0, bytes);
         self.ctx.queue.submit([encoder.finish()]);
         let slice = staging.slice(..);
@@ -328,7 +330,7 @@ impl TileRenderer for GpuRenderer<'_> {
                     encoder.clear_buffer(&self.aov_film, 0, Some(aov_bytes));
                 }
             }
-            let pipelines = self.ctx.pipelines();
+            let pipelines = &self.pipelines;
             pipelines
                 .trace
                 .dispatch(&mut encoder, &self.trace_group, [trace.width, trace.height]);

@@ -8,6 +8,10 @@ const TYPES: Source = (
     "shared/types.wgsl",
     include_str!("../../shaders/shared/types.wgsl"),
 );
+const FEATURES: Source = (
+    "shared/features.wgsl",
+    include_str!("../../shaders/shared/features.wgsl"),
+);
 const RNG: Source = (
     "shared/rng.wgsl",
     include_str!("../../shaders/shared/rng.wgsl"),
@@ -49,13 +53,15 @@ pub struct Stage {
 /// The trace stage (`shaders/trace.wgsl`).
 pub const TRACE_STAGE: Stage = Stage {
     name: "trace",
-    modules: &[TYPES, RNG, CAMERA, INTERSECT, BVH, SHADE, SAMPLING, TRACE],
+    modules: &[
+        TYPES, FEATURES, RNG, CAMERA, INTERSECT, BVH, SHADE, SAMPLING, TRACE,
+    ],
 };
 
 /// The reconstruction stage (`shaders/reconstruct.wgsl`).
 pub const RECONSTRUCT_STAGE: Stage = Stage {
     name: "reconstruct",
-    modules: &[TYPES, RECONSTRUCT],
+    modules: &[TYPES, FEATURES, RECONSTRUCT],
 };
 
 /// Every stage.

@@ -23,6 +23,6 @@ const BINDINGS: [(u32, Kind); 15] = [
 ];
 
 /// The trace stage's pipeline.
-pub fn pipeline(device: &wgpu::Device) -> StagePipeline {
-    StagePipeline::new(device, TRACE_STAGE, &BINDINGS)
+pub fn pipeline(device: &wgpu::Device, constants: &[(&str, f64)]) -> StagePipeline {
+    StagePipeline::new(device, TRACE_STAGE, &BINDINGS, constants)
 }

@@ -1,0 +1,26 @@
+// Pipeline-overridable switches: the host turns off what a scene does not use, so that
+// the driver compiles (and runs) only the code the scene needs. Every switch only skips
+// work whose result would not change the image. Twin: `Features` in src/render.rs.
+
+// Several objects, transforms or analytic primitives: walk the top-level BVH. Off: the
+// scene is one mesh in world space, traversed directly.
+override TWO_LEVEL: bool = true;
+// Spheres, cylinders, quads or planes exist.
+override ANALYTIC: bool = true;
+// Some triangle has vertex normals or UVs.
+override VERTEX_ATTRIBUTES: bool = true;
+// Some material has a colour texture.
+override TEXTURES: bool = true;
+// Some material has a bump map.
+override BUMP: bool = true;
+// Some material has a specular colour.
+override SPECULAR: bool = true;
+// Secondary rays: max_depth > 0 and some material reflects or refracts.
+override RAY_TREE: bool = true;
+// Some material is transparent, so shadow rays look at every crossing.
+override TRANSPARENT_SHADOWS: bool = true;
+// Depth, normal and albedo AOVs are written.
+override AOVS: bool = false;
+// The sampler (`SAMPLER_*`) and the reconstruction filter (`FILTER_*`).
+override SAMPLER: u32 = 0u;
+override FILTER: u32 = 0u;
