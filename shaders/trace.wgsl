@@ -19,8 +19,10 @@
 @group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 4>;
 // Poisson disk patterns: `table_patterns` sets of `table_points` points in [0, 1)^2.
 @group(0) @binding(13) var<storage, read> sample_table: array<vec2<f32>>;
-// What each sample's camera ray hit first (only with PARAMS_AOVS).
+// What each sample's camera ray hit first (only with AOVS).
 @group(0) @binding(14) var<storage, read_write> aov_samples: array<AovSample>;
+// The one mesh's BVH in the packed layout (only with PACKED_NODES).
+@group(0) @binding(15) var<storage, read> packed_nodes: array<PackedNode>;
 
 // The camera ray's first hit, for the AOVs.
 var<private> primary_aov: AovSample;

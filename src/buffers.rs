@@ -73,6 +73,11 @@ pub struct SceneBuffers {
     pub textures: Vec<TextureInfo>,
     /// All texels.
     pub texels: Vec<u32>,
+    /// The world mesh's BVH in the GPU's compact layout (see `bvh::packed`), empty
+    /// when there is no world mesh or it does not fit the layout.
+    pub packed_nodes: Vec<PackedNode>,
+    /// The packed root of the world mesh.
+    pub packed_root: u32,
     /// Nodes of the top-level BVH (zero when it is empty).
     pub tlas_size: u32,
     /// First unbounded object.
@@ -221,6 +226,22 @@ impl SceneBuffers {
             out.objects.push(place(i));
         }
         out.unbounded_count = out.objects.len() as u32 - out.unbounded_first;
+
+        // The world mesh's BVH, packed for the GPU when its coordinates fit half floats.
+        if let Some(b) = world_blas {
+            let root = blas_root[b];
+            let bounds = bvh::node_box(&out.nodes[root as usize]);
+            let extent = bounds.min.abs().max(bounds.max.abs()).max_element();
+            if extent <= 60000.0 {
+                if let Some(packed_root) =
+                    bvh::packed::pack(&out.nodes, root, &mut out.packed_nodes)
+                {
+                    out.packed_root = packed_root;
+                } else {
+                    out.packed_nodes.clear();
+                }
+            }
+        }
 
         out.pack_materials(scene);
         out.lights = scene.lights.iter().map(pack_light).collect();

@@ -110,6 +110,8 @@ pub fn filter_reach(radius: f32) -> u32 {
 pub struct Features {
     /// Walk the top-level BVH (off: the scene is one mesh in world space).
     pub two_level: bool,
+    /// Traverse the one mesh's packed BVH (only without `two_level`).
+    pub packed_nodes: bool,
     /// Analytic primitives exist.
     pub analytic: bool,
     /// Some triangle has vertex attributes.
@@ -137,6 +139,7 @@ impl Features {
     pub fn all(sampler: u32, filter: u32) -> Self {
         Self {
             two_level: true,
+            packed_nodes: false,
             analytic: true,
             vertex_attributes: true,
             textures: true,
@@ -162,6 +165,7 @@ impl Features {
         let m = &buffers.materials;
         Self {
             two_level: !one_world_mesh,
+            packed_nodes: one_world_mesh && !buffers.packed_nodes.is_empty(),
             analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
             textures: m.iter().any(|m| m.texture != NO_TEXTURE),
@@ -182,6 +186,7 @@ impl Features {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         vec![
             ("TWO_LEVEL", b(self.two_level)),
+            ("PACKED_NODES", b(self.packed_nodes)),
             ("ANALYTIC", b(self.analytic)),
             ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
             ("TEXTURES", b(self.textures)),
@@ -287,8 +292,8 @@ fn params(
         table_points: 1,
         table_patterns: 1,
         strata: crate::film::strata(sampling.spp),
+        packed_root: buffers.packed_root,
         pad0: 0,
-        pad1: 0,
     }
 }
 

@@ -56,6 +56,29 @@ impl BvhNode {
     }
 }
 
+/// `PackedNode` child reference bit: the child is a leaf (first triangle in bits 0-26,
+/// count in bits 27-30).
+pub const PACKED_LEAF: u32 = 0x8000_0000;
+/// `PackedNode` child reference: no child.
+pub const PACKED_NONE: u32 = u32::MAX;
+/// Most triangles a packed leaf reference can hold.
+pub const PACKED_MAX_LEAF: u32 = 15;
+/// Largest first-triangle index a packed leaf reference can hold.
+pub const PACKED_MAX_TRIANGLE: u32 = (1 << 27) - 1;
+
+/// An interior node of a bottom-level BVH with both children's boxes in half precision
+/// (rounded outwards), 32 bytes.
+///
+/// Must be kept in sync with `PackedNode` in `shaders/shared/types.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct PackedNode {
+    /// (left, right) f16 pairs of min x, min y, min z and max x (left in the low half).
+    pub bounds_a: [u32; 4],
+    /// (left, right) f16 pairs of max y and max z, then the left and right child references.
+    pub bounds_b_children: [u32; 4],
+}
+
 /// A triangle for intersection: first vertex, two edges and material, in BVH leaf order.
 ///
 /// Must be kept in sync with `Triangle` in `shaders/shared/types.wgsl`.
@@ -250,10 +273,10 @@ pub struct Params {
     pub table_patterns: u32,
     /// Stratified sampler: strata across and down.
     pub strata: [u32; 2],
+    /// With packed nodes: the root of the one mesh's packed BVH.
+    pub packed_root: u32,
     /// Padding.
     pub pad0: u32,
-    /// Padding.
-    pub pad1: u32,
 }
 
 /// One dispatch's window of the image.

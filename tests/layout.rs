@@ -35,6 +35,7 @@ fn wgsl_layout(name: &str) -> Option<(usize, Vec<(String, usize)>)> {
 fn pod_structs_match_naga_layouts() {
     let structs = [
         fields!(BvhNode: aabb_min, left_first, aabb_max, prim_count),
+        fields!(PackedNode: bounds_a, bounds_b_children),
         fields!(Triangle: v0, material, e1, pad1, e2, pad2),
         fields!(TriangleShading: vertex0, vertex1, vertex2, pad0),
         fields!(Vertex: normal, u, v, pad0, pad1, pad2),
@@ -42,7 +43,7 @@ fn pod_structs_match_naga_layouts() {
         fields!(Material: ambient, shininess, diffuse, reflectivity, specular, transparency, uv_scale, ior, bump_strength, texture, bump, pad0, pad1),
         fields!(Light: position, kind, color, falloff),
         fields!(TextureInfo: offset, width, height, flags),
-        fields!(Params: camera_origin, width, camera_forward, height, camera_right, max_depth, camera_up, light_count, background, unbounded_first, ambient, unbounded_count, tlas_size, spp, sampler_kind, seed, halton_bases, filter_kind, flags, filter_radius, filter_sigma, table_points, table_patterns, strata, pad0, pad1),
+        fields!(Params: camera_origin, width, camera_forward, height, camera_right, max_depth, camera_up, light_count, background, unbounded_first, ambient, unbounded_count, tlas_size, spp, sampler_kind, seed, halton_bases, filter_kind, flags, filter_radius, filter_sigma, table_points, table_patterns, strata, packed_root, pad0),
         fields!(Tile: trace_origin, trace_size, out_origin, out_size, sample_first, sample_count, pad0, pad1),
         fields!(Sample: x, y, r, g, b),
         fields!(FilmPixel: r, g, b, weight),
@@ -72,7 +73,7 @@ fn bvh_nodes_are_32_bytes() {
 #[test]
 fn wgsl_constants_match_rust() {
     let source = STAGES[0].source();
-    let constants: [(&str, u32); 15] = [
+    let constants: [(&str, u32); 17] = [
         ("NO_VERTEX", NO_VERTEX),
         ("NO_MATERIAL", NO_MATERIAL),
         ("NO_TEXTURE", NO_TEXTURE),
@@ -88,6 +89,8 @@ fn wgsl_constants_match_rust() {
         ("TEXTURE_SRGB", TEXTURE_SRGB),
         ("PARAMS_TRANSPARENT_SHADOWS", PARAMS_TRANSPARENT_SHADOWS),
         ("PARAMS_AOVS", PARAMS_AOVS),
+        ("PACKED_LEAF", PACKED_LEAF),
+        ("PACKED_NONE", PACKED_NONE),
     ];
     for (name, value) in constants {
         let line = source

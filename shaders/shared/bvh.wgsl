@@ -36,10 +36,100 @@ fn visit_analytic(index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, r
     return false;
 }
 
+// Intersect a packed leaf reference's triangles; returns true when a shadow ray is
+// fully blocked.
+fn visit_packed_leaf(leaf: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result: ptr<function, Trace>) -> bool {
+    let first = leaf & 0x07ffffffu;
+    let count = (leaf >> 27u) & 15u;
+    for (var k = first; k < first + count; k++) {
+        let tri = triangles[k];
+        let r = intersect_triangle(tri, o, d, (*result).hit.t);
+        if r.x != T_INF {
+            if shadow {
+                if !TRANSPARENT_SHADOWS {
+                    (*result).transmittance = 0.0;
+                    return true;
+                }
+                (*result).transmittance *= materials[tri.material].transparency;
+                if (*result).transmittance == 0.0 {
+                    return true;
+                }
+            } else {
+                (*result).hit = Hit(r.x, r.y, r.z, 0u, k, PART_SURFACE);
+            }
+        }
+    }
+    return false;
+}
+
+// `traverse` for a scene that is one mesh in world space, over its packed BVH: each
+// step loads one 32-byte node, tests both children's boxes at once, intersects leaf
+// children straight away and descends into the nearer interior child.
+fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trace {
+    var result = Trace(no_hit(t_max), 1.0);
+    let inv_d = safe_inverse(dir);
+    var stack: array<u32, STACK_SIZE>;
+    var sp = 0u;
+    var index = params.packed_root;
+    loop {
+        let n = packed_nodes[index];
+        let lo_x = unpack2x16float(n.bounds_a.x);
+        let lo_y = unpack2x16float(n.bounds_a.y);
+        let lo_z = unpack2x16float(n.bounds_a.z);
+        let hi_x = unpack2x16float(n.bounds_a.w);
+        let hi_y = unpack2x16float(n.bounds_b_children.x);
+        let hi_z = unpack2x16float(n.bounds_b_children.y);
+        let children = n.bounds_b_children.zw;
+        // Both children's slabs at once: .x is the left child, .y the right.
+        let tx0 = (lo_x - origin.x) * inv_d.x;
+        let tx1 = (hi_x - origin.x) * inv_d.x;
+        let ty0 = (lo_y - origin.y) * inv_d.y;
+        let ty1 = (hi_y - origin.y) * inv_d.y;
+        let tz0 = (lo_z - origin.z) * inv_d.z;
+        let tz1 = (hi_z - origin.z) * inv_d.z;
+        let near = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec2<f32>(0.0)));
+        let far = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec2<f32>(result.hit.t)));
+        let hit = (near <= far) & (children != vec2<u32>(PACKED_NONE));
+        let leaf = (children & vec2<u32>(PACKED_LEAF)) != vec2<u32>(0u);
+        // Leaves first: their hits can shorten the ray for the interior children.
+        if hit.x && leaf.x {
+            if visit_packed_leaf(children.x, origin, dir, shadow, &result) {
+                return result;
+            }
+        }
+        if hit.y && leaf.y {
+            if visit_packed_leaf(children.y, origin, dir, shadow, &result) {
+                return result;
+            }
+        }
+        let go = hit & !leaf & (near < vec2<f32>(result.hit.t));
+        if go.x && go.y {
+            let left_first = near.x <= near.y;
+            index = select(children.y, children.x, left_first);
+            stack[sp] = select(children.x, children.y, left_first);
+            sp += 1u;
+            continue;
+        }
+        if go.x || go.y {
+            index = select(children.y, children.x, go.x);
+            continue;
+        }
+        if sp == 0u {
+            break;
+        }
+        sp -= 1u;
+        index = stack[sp];
+    }
+    return result;
+}
+
 // Trace a ray through the scene for t in (0, t_max). Closest-hit rays return the
 // nearest hit; shadow rays (`shadow`) return the transmittance and stop at the first
 // opaque surface. `dir` need not be unit length: t is measured in units of it.
 fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trace {
+    if !TWO_LEVEL && PACKED_NODES {
+        return traverse_packed(origin, dir, t_max, shadow);
+    }
     var result = Trace(no_hit(t_max), 1.0);
     if ANALYTIC {
         for (var i = params.unbounded_first; i < params.unbounded_first + params.unbounded_count; i++) {

@@ -5,6 +5,8 @@
 // Several objects, transforms or analytic primitives: walk the top-level BVH. Off: the
 // scene is one mesh in world space, traversed directly.
 override TWO_LEVEL: bool = true;
+// Without TWO_LEVEL: traverse the mesh's packed BVH (half-precision child boxes).
+override PACKED_NODES: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;
 // Some triangle has vertex normals or UVs.

@@ -12,6 +12,17 @@ struct BvhNode {
     prim_count: u32,
 }
 
+// Must be kept in sync with `PackedNode` in src/types.rs.
+// An interior node of a bottom-level BVH holding both children's boxes in half precision
+// (rounded outwards), 32 bytes. `bounds_a` packs pack2x16float(left, right) of min x, y,
+// z and max x; `bounds_b_children` of max y and z, then the left and right child
+// references: an interior node's index, or with PACKED_LEAF set a leaf's first triangle
+// (bits 0-26) and triangle count (bits 27-30); PACKED_NONE for no child.
+struct PackedNode {
+    bounds_a: vec4<u32>,
+    bounds_b_children: vec4<u32>,
+}
+
 // Must be kept in sync with `Triangle` in src/types.rs.
 // A triangle for intersection, in BVH leaf order: the first vertex and the two edges.
 struct Triangle {
@@ -132,8 +143,9 @@ struct Params {
     table_patterns: u32,
     // Stratified sampler: strata across and down (strata.x * strata.y >= spp).
     strata: vec2<u32>,
+    // With PACKED_NODES: the root of the one mesh's packed BVH.
+    packed_root: u32,
     pad0: u32,
-    pad1: u32,
 }
 
 // Must be kept in sync with `Tile` in src/types.rs.
@@ -212,6 +224,8 @@ const LIGHT_DIRECTIONAL: u32 = 1u;
 const FALLOFF_NONE: u32 = 0u;
 const FALLOFF_INVERSE_SQUARE: u32 = 1u;
 const TEXTURE_SRGB: u32 = 1u;
+const PACKED_LEAF: u32 = 0x80000000u;
+const PACKED_NONE: u32 = 0xffffffffu;
 // `Params::flags` bits. Must be kept in sync with the constants in src/types.rs.
 const PARAMS_TRANSPARENT_SHADOWS: u32 = 1u;
 const PARAMS_AOVS: u32 = 2u;

@@ -78,6 +78,7 @@ impl<'a> GpuRenderer<'a> {
         let textures = storage("texture table", &non_empty(&buffers.textures))?;
         let texels = storage("texels", &non_empty(&buffers.texels))?;
         let sample_table = storage("sample table", &non_empty(&frame.sample_table))?;
+        let packed_nodes = storage("packed BVH nodes", &non_empty(&buffers.packed_nodes))?;
         let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
             contents: bytemuck::bytes_of(params),
@@ -187,6 +188,7 @@ impl<'a> GpuRenderer<'a> {
                 &counters,
                 &sample_table,
                 &aov_samples,
+                &packed_nodes,
             ],
         );
         let reconstruct_group = pipelines.reconstruct.bind_group(

@@ -4,7 +4,7 @@ use super::pipeline::{Kind, StagePipeline};
 use super::shaders::TRACE_STAGE;
 
 /// Bindings of the trace stage, in binding order: (binding, kind).
-const BINDINGS: [(u32, Kind); 15] = [
+const BINDINGS: [(u32, Kind); 16] = [
     (0, Kind::Uniform),
     (1, Kind::Uniform),
     (2, Kind::Read),
@@ -20,6 +20,7 @@ const BINDINGS: [(u32, Kind); 15] = [
     (12, Kind::ReadWrite),
     (13, Kind::Read),
     (14, Kind::ReadWrite),
+    (15, Kind::Read),
 ];
 
 /// The trace stage's pipeline.

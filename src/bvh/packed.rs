@@ -1,0 +1,199 @@
+//! The GPU's compact BVH layout: one 32-byte node per interior node holding both
+//! children's boxes in half precision, rounded outwards so that every box still contains
+//! what it bounds, with leaves folded into the child references.
+
+use crate::types::{
+    BvhNode, PACKED_LEAF, PACKED_MAX_LEAF, PACKED_MAX_TRIANGLE, PACKED_NONE, PackedNode,
+};
+use half::f16;
+
+/// The largest f16 not above `x` (minus infinity below the f16 range).
+pub fn f16_down(x: f32) -> f16 {
+    let h = f16::from_f32(x);
+    if h.to_f32() <= x { h } else { step_down(h) }
+}
+
+/// The smallest f16 not below `x` (plus infinity above the f16 range).
+pub fn f16_up(x: f32) -> f16 {
+    let h = f16::from_f32(x);
+    if h.to_f32() >= x { h } else { step_up(h) }
+}
+
+fn step_down(h: f16) -> f16 {
+    let b = h.to_bits();
+    if h.to_f32() == 0.0 {
+        f16::from_bits(0x8001) // the smallest negative subnormal
+    } else if b & 0x8000 == 0 {
+        f16::from_bits(b - 1)
+    } else {
+        f16::from_bits(b + 1)
+    }
+}
+
+fn step_up(h: f16) -> f16 {
+    let b = h.to_bits();
+    if h.to_f32() == 0.0 {
+        f16::from_bits(0x0001)
+    } else if b & 0x8000 == 0 {
+        f16::from_bits(b + 1)
+    } else {
+        f16::from_bits(b - 1)
+    }
+}
+
+/// Two f16s in one word, the first in the low half (as WGSL's `pack2x16float`).
+fn pair(a: f16, b: f16) -> u32 {
+    a.to_bits() as u32 | (b.to_bits() as u32) << 16
+}
+
+/// The child reference of flat node `i`: a leaf's triangles, or the packed index its
+/// interior node will get.
+fn child_ref(node: &BvhNode, packed_index: u32) -> Option<u32> {
+    if node.is_leaf() {
+        if node.prim_count > PACKED_MAX_LEAF || node.left_first > PACKED_MAX_TRIANGLE {
+            return None;
+        }
+        Some(PACKED_LEAF | node.prim_count << 27 | node.left_first)
+    } else {
+        Some(packed_index)
+    }
+}
+
+/// Pack the flat BVH under `root` (flat node indices are absolute in `nodes`; leaves'
+/// triangle indices are kept). Appends to `out` and returns the packed root's index, or
+/// `None` when a leaf is too large or a triangle index too high for a packed reference.
+pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u32> {
+    let root_node = &nodes[root as usize];
+    let packed_root = out.len() as u32;
+    if root_node.is_leaf() {
+        // A one-leaf BVH: a packed root with the leaf on the left and no right child.
+        let leaf = child_ref(root_node, 0)?;
+        out.push(node_for([root_node, root_node], [leaf, PACKED_NONE]));
+        return Some(packed_root);
+    }
+    // Depth-first, each interior node placed before its subtrees (left first).
+    let mut pending = vec![(root, None::<(usize, usize)>)];
+    while let Some((flat, parent_slot)) = pending.pop() {
+        let index = out.len() as u32;
+        if let Some((parent, side)) = parent_slot {
+            set_child(&mut out[parent], side, index);
+        }
+        let n = &nodes[flat as usize];
+        let (l, r) = (n.left_first, n.left_first + 1);
+        let (ln, rn) = (&nodes[l as usize], &nodes[r as usize]);
+        let refs = [child_ref(ln, PACKED_NONE)?, child_ref(rn, PACKED_NONE)?];
+        out.push(node_for([ln, rn], refs));
+        // Right pushed first so that the left subtree follows its parent directly.
+        if !rn.is_leaf() {
+            pending.push((r, Some((index as usize, 1))));
+        }
+        if !ln.is_leaf() {
+            pending.push((l, Some((index as usize, 0))));
+        }
+    }
+    Some(packed_root)
+}
+
+fn set_child(node: &mut PackedNode, side: usize, index: u32) {
+    node.bounds_b_children[2 + side] = index;
+}
+
+fn node_for(children: [&BvhNode; 2], refs: [u32; 2]) -> PackedNode {
+    let [a, b] = children;
+    let lo = |k: usize| pair(f16_down(a.aabb_min[k]), f16_down(b.aabb_min[k]));
+    let hi = |k: usize| pair(f16_up(a.aabb_max[k]), f16_up(b.aabb_max[k]));
+    PackedNode {
+        bounds_a: [lo(0), lo(1), lo(2), hi(0)],
+        bounds_b_children: [hi(1), hi(2), refs[0], refs[1]],
+    }
+}
+
+/// The (left, right) boxes of a packed node as f32.
+pub fn unpack_boxes(n: &PackedNode) -> [([f32; 3], [f32; 3]); 2] {
+    let half = |w: u32, high: bool| {
+        f16::from_bits(if high { (w >> 16) as u16 } else { w as u16 }).to_f32()
+    };
+    let a = n.bounds_a;
+    let b = n.bounds_b_children;
+    let side = |s: bool| {
+        (
+            [half(a[0], s), half(a[1], s), half(a[2], s)],
+            [half(a[3], s), half(b[0], s), half(b[1], s)],
+        )
+    };
+    [side(false), side(true)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_goes_outwards() {
+        for x in [
+            0.0f32,
+            1e-8,
+            -1e-8,
+            0.1,
+            -0.1,
+            1.0 / 3.0,
+            -7.77,
+            1000.1,
+            -65000.0,
+            70000.0,
+            -70000.0,
+        ] {
+            assert!(f16_down(x).to_f32() <= x, "{x}");
+            assert!(f16_up(x).to_f32() >= x, "{x}");
+        }
+        assert_eq!(f16_down(0.5).to_f32(), 0.5);
+        assert_eq!(f16_up(0.5).to_f32(), 0.5);
+        assert!(f16_up(70000.0).is_infinite());
+    }
+
+    #[test]
+    fn packed_boxes_contain_the_flat_boxes() {
+        let boxes: Vec<crate::bvh::Aabb> = (0..500)
+            .map(|i| {
+                let c = glam::Vec3::new(
+                    (i * 37 % 100) as f32 * 0.173,
+                    (i * 11 % 50) as f32 * 0.31,
+                    (i % 7) as f32,
+                );
+                crate::bvh::Aabb {
+                    min: c,
+                    max: c + 0.05,
+                }
+            })
+            .collect();
+        let bvh = crate::bvh::build(&boxes, &Default::default());
+        let mut out = Vec::new();
+        let root = pack(&bvh.nodes, 0, &mut out).unwrap();
+        assert_eq!(root, 0);
+        let interior = bvh.nodes.iter().filter(|n| !n.is_leaf()).count();
+        assert_eq!(out.len(), interior);
+        // Walk both trees together.
+        let mut stack = vec![(0u32, 0u32)];
+        let mut leaves = 0;
+        while let Some((flat, packed)) = stack.pop() {
+            let n = bvh.nodes[flat as usize];
+            let p = out[packed as usize];
+            let boxes = unpack_boxes(&p);
+            for side in 0..2 {
+                let child = bvh.nodes[(n.left_first + side) as usize];
+                let (lo, hi) = boxes[side as usize];
+                for k in 0..3 {
+                    assert!(lo[k] <= child.aabb_min[k] && hi[k] >= child.aabb_max[k]);
+                }
+                let r = p.bounds_b_children[2 + side as usize];
+                if child.is_leaf() {
+                    assert_eq!(r, PACKED_LEAF | child.prim_count << 27 | child.left_first);
+                    leaves += 1;
+                } else {
+                    stack.push((n.left_first + side, r));
+                }
+            }
+        }
+        assert_eq!(leaves, bvh.nodes.iter().filter(|n| n.is_leaf()).count());
+    }
+}
