@@ -124,6 +124,15 @@ struct BenchArgs {
     /// How the BVH is built.
     #[arg(long, value_enum, default_value_t = BvhChoice::Sah)]
     bvh: BvhChoice,
+    /// Most triangles per BVH leaf.
+    #[arg(long, default_value_t = strahl::bvh::BuildOptions::default().max_leaf_size)]
+    max_leaf: u32,
+    /// SAH bins per axis.
+    #[arg(long, default_value_t = strahl::bvh::BuildOptions::default().bins)]
+    bins: usize,
+    /// SAH cost of a node visit relative to a triangle test.
+    #[arg(long, default_value_t = strahl::bvh::BuildOptions::default().traversal_cost)]
+    traversal_cost: f32,
 }
 
 #[derive(clap::Args)]
@@ -326,6 +335,22 @@ fn bench_command(args: BenchArgs) -> anyhow::Result<()> {
         accel.blas.method = SplitMethod::Median;
         accel.tlas.method = SplitMethod::Median;
     }
+    if !(1..=strahl::types::PACKED_MAX_LEAF).contains(&args.max_leaf) {
+        return Err(arg_error(
+            "--max-leaf",
+            format!("must be from 1 to {}", strahl::types::PACKED_MAX_LEAF),
+        )
+        .into());
+    }
+    if !(2..=64).contains(&args.bins) {
+        return Err(arg_error("--bins", "must be from 2 to 64").into());
+    }
+    if !(args.traversal_cost.is_finite() && args.traversal_cost > 0.0) {
+        return Err(arg_error("--traversal-cost", "must be positive").into());
+    }
+    accel.blas.max_leaf_size = args.max_leaf;
+    accel.blas.bins = args.bins;
+    accel.blas.traversal_cost = args.traversal_cost;
     for scene in &args.scenes {
         for &backend in &backends {
             let result = bench(scene, backend, gpu.as_ref(), args.frames, &options, &accel)?;

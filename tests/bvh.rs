@@ -168,3 +168,32 @@ fn single_triangle_leaves_match_brute_force() {
     accel.blas.bins = 8;
     check_against_brute_force(&mixed_scene("leaf1"), &accel, 2000);
 }
+
+/// A scene that is one mesh in world space: traced over the packed (half-precision)
+/// BVH that the GPU uses.
+fn single_mesh_scene(name: &str, triangles: usize) -> Scene {
+    let dir = common::output_dir();
+    let obj = dir.join(format!("bvh-{name}.obj"));
+    std::fs::write(&obj, random_triangles_obj(triangles, 11)).unwrap();
+    let text = format!(
+        "[camera]\nposition = [0.0, 0.0, 8.0]\nlook_at = [0.0, 0.0, 0.0]\n[[objects]]\ntype = \"mesh\"\nfile = \"{}\"\n",
+        obj.display()
+    );
+    Scene::from_toml(&text, &dir.join("bvh-single.toml")).unwrap()
+}
+
+#[test]
+fn packed_bvh_matches_brute_force() {
+    let scene = single_mesh_scene("packed", 5000);
+    for max_leaf in [1, 4, 8] {
+        let mut accel = AccelOptions::default();
+        accel.blas.max_leaf_size = max_leaf;
+        let buffers = SceneBuffers::build(&scene, &accel).unwrap();
+        let frame = render::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
+        assert!(
+            frame.features.packed_nodes && !frame.features.two_level,
+            "the packed path is taken"
+        );
+        check_against_brute_force(&scene, &accel, 4000);
+    }
+}

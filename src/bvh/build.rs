@@ -38,7 +38,8 @@ pub fn build(bounds: &[Aabb], options: &BuildOptions) -> Bvh {
         centroids: &centroids,
         options,
     };
-    let root = ctx.node(&mut indices, 0, 0);
+    let (root_bounds, root_centroids) = range_bounds(&ctx, &indices);
+    let root = ctx.node(&mut indices, 0, 0, root_bounds, root_centroids);
     let mut nodes = Vec::with_capacity(2 * bounds.len());
     nodes.push(BvhNode::default());
     flatten(&root, 0, &mut nodes);
@@ -91,16 +92,119 @@ struct Bin {
     count: u32,
 }
 
-impl Context<'_> {
-    /// Build the subtree over `indices`, which start at leaf slot `offset`.
-    fn node(&self, indices: &mut [u32], offset: u32, depth: u32) -> Temp {
-        let n = indices.len();
-        let mut bounds = Aabb::EMPTY;
-        let mut centroid_bounds = Aabb::EMPTY;
-        for &i in indices.iter() {
-            bounds = bounds.union(self.bounds[i as usize]);
-            centroid_bounds = centroid_bounds.grow(self.centroids[i as usize]);
+/// Node sizes from which binning runs in parallel chunks.
+const PARALLEL_BINNING: usize = 16384;
+
+/// The bounds and centroid bounds of some primitives.
+fn range_bounds(ctx: &Context, indices: &[u32]) -> (Aabb, Aabb) {
+    let fold = |idx: &[u32]| {
+        idx.iter().fold((Aabb::EMPTY, Aabb::EMPTY), |(b, c), &i| {
+            (
+                b.union(ctx.bounds[i as usize]),
+                c.grow(ctx.centroids[i as usize]),
+            )
+        })
+    };
+    if indices.len() < PARALLEL_BINNING {
+        return fold(indices);
+    }
+    use rayon::prelude::*;
+    indices.par_chunks(PARALLEL_BINNING / 4).map(fold).reduce(
+        || (Aabb::EMPTY, Aabb::EMPTY),
+        |a, b| (a.0.union(b.0), a.1.union(b.1)),
+    )
+}
+
+/// Per-axis bins of a binned SAH pass over `B` bins.
+#[derive(Clone, Copy)]
+struct Bins<const B: usize> {
+    bins: [[Bin; B]; 3],
+}
+
+impl<const B: usize> Bins<B> {
+    fn new() -> Self {
+        let empty = Bin {
+            bounds: Aabb::EMPTY,
+            count: 0,
+        };
+        Self {
+            bins: [[empty; B]; 3],
         }
+    }
+
+    fn add(&mut self, ctx: &Context, indices: &[u32], min: Vec3, scale: Vec3) {
+        for &i in indices {
+            let c = ctx.centroids[i as usize];
+            let b = ctx.bounds[i as usize];
+            let k = ((c - min) * scale).as_uvec3();
+            for axis in 0..3 {
+                let bin = &mut self.bins[axis][(k[axis] as usize).min(B - 1)];
+                bin.bounds = bin.bounds.union(b);
+                bin.count += 1;
+            }
+        }
+    }
+
+    fn merge(mut self, other: &Self) -> Self {
+        for axis in 0..3 {
+            for k in 0..B {
+                let (a, b) = (&mut self.bins[axis][k], &other.bins[axis][k]);
+                a.bounds = a.bounds.union(b.bounds);
+                a.count += b.count;
+            }
+        }
+        self
+    }
+
+    /// The cheapest plane: (cost, axis, first bin on the right).
+    fn best(&self, extent: Vec3) -> Option<(f32, usize, usize)> {
+        let mut best: Option<(f32, usize, usize)> = None;
+        let mut right_area = [0.0f32; B];
+        let mut right_count = [0u32; B];
+        for axis in 0..3 {
+            if extent[axis] <= 0.0 {
+                continue;
+            }
+            let bins = &self.bins[axis];
+            // Sweep from the right: right_*[k] covers bins k.. .
+            let mut acc = Aabb::EMPTY;
+            let mut count = 0;
+            for k in (1..B).rev() {
+                acc = acc.union(bins[k].bounds);
+                count += bins[k].count;
+                right_area[k] = acc.half_area();
+                right_count[k] = count;
+            }
+            let mut acc = Aabb::EMPTY;
+            let mut count = 0;
+            for k in 1..B {
+                acc = acc.union(bins[k - 1].bounds);
+                count += bins[k - 1].count;
+                if count == 0 || right_count[k] == 0 {
+                    continue;
+                }
+                let cost = acc.half_area() * count as f32 + right_area[k] * right_count[k] as f32;
+                if best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, axis, k));
+                }
+            }
+        }
+        best
+    }
+}
+
+impl Context<'_> {
+    /// Build the subtree over `indices` (with their bounds and centroid bounds), which
+    /// start at leaf slot `offset`.
+    fn node(
+        &self,
+        indices: &mut [u32],
+        offset: u32,
+        depth: u32,
+        bounds: Aabb,
+        centroid_bounds: Aabb,
+    ) -> Temp {
+        let n = indices.len();
         let leaf = || Temp::Leaf {
             bounds,
             first: offset,
@@ -137,13 +241,21 @@ impl Context<'_> {
         let right_offset = offset + mid as u32;
         let children = if n >= PARALLEL_THRESHOLD {
             rayon::join(
-                || self.node(left, offset, depth + 1),
-                || self.node(right, right_offset, depth + 1),
+                || {
+                    let (b, c) = range_bounds(self, left);
+                    self.node(left, offset, depth + 1, b, c)
+                },
+                || {
+                    let (b, c) = range_bounds(self, right);
+                    self.node(right, right_offset, depth + 1, b, c)
+                },
             )
         } else {
+            let (lb, lc) = range_bounds(self, left);
+            let (rb, rc) = range_bounds(self, right);
             (
-                self.node(left, offset, depth + 1),
-                self.node(right, right_offset, depth + 1),
+                self.node(left, offset, depth + 1, lb, lc),
+                self.node(right, right_offset, depth + 1, rb, rc),
             )
         };
         Temp::Interior {
@@ -153,64 +265,53 @@ impl Context<'_> {
     }
 
     /// Find the cheapest binned SAH plane and partition `indices` by it. Returns the
-    /// size of the left part, or `None` when keeping a leaf is cheaper (or nothing splits).
+    /// size of the left part, or `None` when keeping a leaf is cheaper (or nothing
+    /// splits). Small nodes use fewer bins than `options.bins`.
     fn sah_split(&self, indices: &mut [u32], bounds: &Aabb, centroids: &Aabb) -> Option<usize> {
         let n = indices.len();
-        let bins = self.options.bins.clamp(2, 64);
-        let extent = centroids.max - centroids.min;
-        let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, split bin)
-        let empty = Bin {
-            bounds: Aabb::EMPTY,
-            count: 0,
+        let bins = if n < 64 {
+            8
+        } else if n < 1024 {
+            16
+        } else {
+            self.options.bins.clamp(8, 32)
         };
-        let mut per_axis = [[empty; 64]; 3];
+        match bins {
+            ..=8 => self.sah_split_with::<8>(indices, bounds, centroids),
+            9..=16 => self.sah_split_with::<16>(indices, bounds, centroids),
+            _ => self.sah_split_with::<32>(indices, bounds, centroids),
+        }
+    }
+
+    fn sah_split_with<const B: usize>(
+        &self,
+        indices: &mut [u32],
+        bounds: &Aabb,
+        centroids: &Aabb,
+    ) -> Option<usize> {
+        let n = indices.len();
+        let extent = centroids.max - centroids.min;
         let scale = Vec3::select(
             extent.cmpgt(Vec3::ZERO),
-            Vec3::splat(bins as f32) / extent,
+            Vec3::splat(B as f32) / extent,
             Vec3::ZERO,
         );
-        for &i in indices.iter() {
-            let c = self.centroids[i as usize];
-            let b = self.bounds[i as usize];
-            let k = ((c - centroids.min) * scale).as_uvec3();
-            for axis in 0..3 {
-                let k = (k[axis] as usize).min(bins - 1);
-                let bin = &mut per_axis[axis][k];
-                bin.bounds = bin.bounds.union(b);
-                bin.count += 1;
-            }
-        }
-        let mut right_area = [0.0f32; 64];
-        let mut right_count = [0u32; 64];
-        for axis in 0..3 {
-            if extent[axis] <= 0.0 {
-                continue;
-            }
-            let bins_here = &per_axis[axis][..bins];
-            // Sweep from the right: right_*[k] covers bins k.. .
-            let mut acc = Aabb::EMPTY;
-            let mut count = 0;
-            for k in (1..bins).rev() {
-                acc = acc.union(bins_here[k].bounds);
-                count += bins_here[k].count;
-                right_area[k] = acc.half_area();
-                right_count[k] = count;
-            }
-            let mut acc = Aabb::EMPTY;
-            let mut count = 0;
-            for k in 1..bins {
-                acc = acc.union(bins_here[k - 1].bounds);
-                count += bins_here[k - 1].count;
-                if count == 0 || right_count[k] == 0 {
-                    continue;
-                }
-                let cost = acc.half_area() * count as f32 + right_area[k] * right_count[k] as f32;
-                if best.is_none_or(|(c, _, _)| cost < c) {
-                    best = Some((cost, axis, k));
-                }
-            }
-        }
-        let (cost, axis, split_bin) = best?;
+        let bins = if n >= PARALLEL_BINNING {
+            use rayon::prelude::*;
+            indices
+                .par_chunks(PARALLEL_BINNING / 4)
+                .map(|chunk| {
+                    let mut b = Bins::<B>::new();
+                    b.add(self, chunk, centroids.min, scale);
+                    b
+                })
+                .reduce(Bins::<B>::new, |a, b| a.merge(&b))
+        } else {
+            let mut b = Bins::<B>::new();
+            b.add(self, indices, centroids.min, scale);
+            b
+        };
+        let (cost, axis, split_bin) = bins.best(extent)?;
         let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
         let split_cost = self.options.traversal_cost + cost / parent_area;
         let leaf_cost = n as f32;
@@ -220,7 +321,7 @@ impl Context<'_> {
         let min = centroids.min[axis];
         let s = scale[axis];
         let mid = partition(indices, |&i| {
-            let k = (((self.centroids[i as usize][axis] - min) * s) as usize).min(bins - 1);
+            let k = (((self.centroids[i as usize][axis] - min) * s) as usize).min(B - 1);
             k < split_bin
         });
         (mid > 0 && mid < n).then_some(mid)

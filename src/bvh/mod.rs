@@ -88,7 +88,7 @@ pub struct BuildOptions {
     pub method: SplitMethod,
     /// Most primitives in a leaf.
     pub max_leaf_size: u32,
-    /// Bins per axis for the SAH.
+    /// Bins per axis for the SAH in large nodes (8 to 32; small nodes use fewer).
     pub bins: usize,
     /// Deepest level a node may have (the root is level 0); deeper ranges become leaves.
     pub max_depth: u32,
@@ -101,7 +101,7 @@ impl Default for BuildOptions {
         Self {
             method: SplitMethod::Sah,
             max_leaf_size: 4,
-            bins: 16,
+            bins: 32,
             max_depth: 40,
             traversal_cost: 1.0,
         }

@@ -63,12 +63,28 @@ fn child_ref(node: &BvhNode, packed_index: u32) -> Option<u32> {
 /// triangle indices are kept). Appends to `out` and returns the packed root's index, or
 /// `None` when a leaf is too large or a triangle index too high for a packed reference.
 pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u32> {
+    // Every node's box in half precision, rounded outwards (in parallel: it is most of
+    // the work).
+    use rayon::prelude::*;
+    let halves: Vec<([f16; 3], [f16; 3])> = nodes
+        .par_iter()
+        .map(|n| (n.aabb_min.map(f16_down), n.aabb_max.map(f16_up)))
+        .collect();
+    let node_for = |children: [u32; 2], refs: [u32; 2]| {
+        let [a, b] = children.map(|c| &halves[c as usize]);
+        let lo = |k: usize| pair(a.0[k], b.0[k]);
+        let hi = |k: usize| pair(a.1[k], b.1[k]);
+        PackedNode {
+            bounds_a: [lo(0), lo(1), lo(2), hi(0)],
+            bounds_b_children: [hi(1), hi(2), refs[0], refs[1]],
+        }
+    };
     let root_node = &nodes[root as usize];
     let packed_root = out.len() as u32;
     if root_node.is_leaf() {
         // A one-leaf BVH: a packed root with the leaf on the left and no right child.
         let leaf = child_ref(root_node, 0)?;
-        out.push(node_for([root_node, root_node], [leaf, PACKED_NONE]));
+        out.push(node_for([root, root], [leaf, PACKED_NONE]));
         return Some(packed_root);
     }
     // Depth-first, each interior node placed before its subtrees (left first).
@@ -82,7 +98,7 @@ pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u
         let (l, r) = (n.left_first, n.left_first + 1);
         let (ln, rn) = (&nodes[l as usize], &nodes[r as usize]);
         let refs = [child_ref(ln, PACKED_NONE)?, child_ref(rn, PACKED_NONE)?];
-        out.push(node_for([ln, rn], refs));
+        out.push(node_for([l, r], refs));
         // Right pushed first so that the left subtree follows its parent directly.
         if !rn.is_leaf() {
             pending.push((r, Some((index as usize, 1))));
@@ -96,16 +112,6 @@ pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u
 
 fn set_child(node: &mut PackedNode, side: usize, index: u32) {
     node.bounds_b_children[2 + side] = index;
-}
-
-fn node_for(children: [&BvhNode; 2], refs: [u32; 2]) -> PackedNode {
-    let [a, b] = children;
-    let lo = |k: usize| pair(f16_down(a.aabb_min[k]), f16_down(b.aabb_min[k]));
-    let hi = |k: usize| pair(f16_up(a.aabb_max[k]), f16_up(b.aabb_max[k]));
-    PackedNode {
-        bounds_a: [lo(0), lo(1), lo(2), hi(0)],
-        bounds_b_children: [hi(1), hi(2), refs[0], refs[1]],
-    }
 }
 
 /// The (left, right) boxes of a packed node as f32.

@@ -4,6 +4,7 @@ use super::SceneView;
 use super::intersect::*;
 use crate::types::{NO_MATERIAL, OBJECT_MESH, PARAMS_TRANSPARENT_SHADOWS};
 use glam::Vec3;
+use glam::Vec4Swizzles as _;
 
 /// Deep enough for a top-level BVH of depth 24 above a bottom-level BVH of depth 40.
 pub const STACK_SIZE: usize = 64;
@@ -271,4 +272,161 @@ pub fn mesh_range(nodes: &[crate::types::BvhNode], root: u32) -> [u32; 2] {
         }
     }
     if range[0] > range[1] { [0, 0] } else { range }
+}
+
+/// A packed node with its half-precision boxes widened to f32 (exactly: every f16 is an
+/// f32), so that the CPU does not convert on every visit: per axis the left and right
+/// children's min and max as one SIMD vector `(lo_left, lo_right, hi_left, hi_right)`.
+/// Same boxes, same references.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DecodedNode {
+    /// Per axis: (lo left, lo right, hi left, hi right).
+    pub slabs: [glam::Vec4; 3],
+    /// Child references, as in `PackedNode`.
+    pub children: [u32; 2],
+}
+
+/// Widen every packed node.
+pub fn decode_packed(nodes: &[crate::types::PackedNode]) -> Vec<DecodedNode> {
+    nodes
+        .iter()
+        .map(|n| {
+            let [(llo, lhi), (rlo, rhi)] = crate::bvh::packed::unpack_boxes(n);
+            DecodedNode {
+                slabs: [0, 1, 2].map(|k| glam::Vec4::new(llo[k], rlo[k], lhi[k], rhi[k])),
+                children: [n.bounds_b_children[2], n.bounds_b_children[3]],
+            }
+        })
+        .collect()
+}
+
+/// Intersect a packed leaf reference's triangles; returns true when a shadow ray is
+/// fully blocked.
+fn visit_packed_leaf(
+    scene: &SceneView,
+    leaf: u32,
+    o: Vec3,
+    d: Vec3,
+    shadow: bool,
+    result: &mut Trace,
+) -> bool {
+    let first = leaf & 0x07ff_ffff;
+    let count = (leaf >> 27) & 15;
+    for k in first..first + count {
+        let tri = &scene.triangles[k as usize];
+        let r = intersect_triangle(tri, o, d, result.hit.t);
+        if r.x != T_INF {
+            if shadow {
+                if !scene.features.transparent_shadows {
+                    result.transmittance = 0.0;
+                    return true;
+                }
+                result.transmittance *= scene.materials[tri.material as usize].transparency;
+                if result.transmittance == 0.0 {
+                    return true;
+                }
+            } else {
+                result.hit = Hit {
+                    t: r.x,
+                    u: r.y,
+                    v: r.z,
+                    object: 0,
+                    prim: k,
+                    part: PART_SURFACE,
+                };
+            }
+        }
+    }
+    false
+}
+
+/// [`traverse`] for a scene that is one mesh in world space, over its packed BVH: the
+/// twin of `traverse_packed` in `shaders/shared/bvh.wgsl`.
+pub fn traverse_packed(
+    scene: &SceneView,
+    origin: Vec3,
+    dir: Vec3,
+    t_max: f32,
+    shadow: bool,
+) -> Trace {
+    // One stack per thread, reused: zeroing a fresh one for every ray costs more than
+    // some whole traversals.
+    thread_local! {
+        static STACK: std::cell::RefCell<[u32; STACK_SIZE]> = const { std::cell::RefCell::new([0; STACK_SIZE]) };
+    }
+    STACK.with_borrow_mut(|stack| traverse_packed_with(scene, origin, dir, t_max, shadow, stack))
+}
+
+fn traverse_packed_with(
+    scene: &SceneView,
+    origin: Vec3,
+    dir: Vec3,
+    t_max: f32,
+    shadow: bool,
+    stack: &mut [u32; STACK_SIZE],
+) -> Trace {
+    use crate::types::{PACKED_LEAF, PACKED_NONE};
+    let mut result = Trace {
+        hit: no_hit(t_max),
+        transmittance: 1.0,
+    };
+    let inv_d = safe_inverse(dir);
+    let o = [0, 1, 2].map(|k| glam::Vec4::splat(origin[k]));
+    let inv = [0, 1, 2].map(|k| glam::Vec4::splat(inv_d[k]));
+    let mut sp = 0usize;
+    let mut index = scene.params.packed_root;
+    loop {
+        let n = &scene.decoded_nodes[index as usize];
+        // Lanes 0 and 1: the left and right child (as .x and .y in the shader).
+        let mut near = glam::Vec4::ZERO;
+        let mut far = glam::Vec4::splat(result.hit.t);
+        for axis in 0..3 {
+            let t = (n.slabs[axis] - o[axis]) * inv[axis];
+            let swapped = t.zwxy();
+            near = near.max(t.min(swapped));
+            far = far.min(t.max(swapped));
+        }
+        let near = [near.x, near.y];
+        let far = [far.x, far.y];
+        let children = n.children;
+        let hit = [
+            near[0] <= far[0] && children[0] != PACKED_NONE,
+            near[1] <= far[1] && children[1] != PACKED_NONE,
+        ];
+        let leaf = [
+            children[0] & PACKED_LEAF != 0,
+            children[1] & PACKED_LEAF != 0,
+        ];
+        for c in 0..2 {
+            if hit[c]
+                && leaf[c]
+                && visit_packed_leaf(scene, children[c], origin, dir, shadow, &mut result)
+            {
+                return result;
+            }
+        }
+        let go = [0, 1].map(|c| hit[c] && !leaf[c] && near[c] < result.hit.t);
+        if go[0] && go[1] {
+            let left_first = near[0] <= near[1];
+            let (first, second) = if left_first {
+                (children[0], children[1])
+            } else {
+                (children[1], children[0])
+            };
+            index = first;
+            stack[sp] = second;
+            sp += 1;
+            continue;
+        }
+        if go[0] || go[1] {
+            index = if go[0] { children[0] } else { children[1] };
+            continue;
+        }
+        if sp == 0 {
+            break;
+        }
+        sp -= 1;
+        index = stack[sp];
+    }
+    result
 }

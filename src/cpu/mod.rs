@@ -50,6 +50,10 @@ pub struct SceneView<'a> {
     pub texels: &'a [u32],
     /// Poisson disk patterns.
     pub sample_table: &'a [[f32; 2]],
+    /// The parts of the trace the scene uses (the twin of the shader's overrides).
+    pub features: crate::render::Features,
+    /// The packed BVH widened to f32 (empty without packed nodes).
+    pub decoded_nodes: Vec<bvh::DecodedNode>,
     /// How intersections are found.
     pub traversal: Traversal,
     /// Brute force: each object's triangle range.
@@ -86,6 +90,12 @@ impl<'a> SceneView<'a> {
             textures: &buffers.textures,
             texels: &buffers.texels,
             sample_table: &frame.sample_table,
+            features: frame.features,
+            decoded_nodes: if frame.features.packed_nodes {
+                bvh::decode_packed(&buffers.packed_nodes)
+            } else {
+                Vec::new()
+            },
             traversal,
             mesh_ranges,
         }
@@ -94,6 +104,9 @@ impl<'a> SceneView<'a> {
     /// Trace a ray with this view's traversal (see [`bvh::traverse`]).
     pub fn trace(&self, origin: Vec3, dir: Vec3, t_max: f32, shadow: bool) -> bvh::Trace {
         match self.traversal {
+            Traversal::Bvh if !self.features.two_level && self.features.packed_nodes => {
+                bvh::traverse_packed(self, origin, dir, t_max, shadow)
+            }
             Traversal::Bvh => bvh::traverse(self, origin, dir, t_max, shadow),
             Traversal::BruteForce => bvh::traverse_brute_force(self, origin, dir, t_max, shadow),
         }

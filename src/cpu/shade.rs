@@ -164,17 +164,22 @@ pub fn bump_normal(
 
 /// The surface at a hit: position, facing normals, texture coordinate and material.
 pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
-    let obj = &scene.objects[hit.object as usize];
+    let f = &scene.features;
+    // Without two levels the only object is a mesh in world space (identity transform).
+    let obj = if f.two_level {
+        scene.objects[hit.object as usize]
+    } else {
+        Object::default()
+    };
     let position = ray.origin + hit.t * ray.dir;
+    let mut uv = Vec2::ZERO;
     let n_obj;
     let mut ns_obj;
     let mut dpdu = Vec3::ZERO;
     let mut dpdv = Vec3::ZERO;
-    let uv;
-    let material;
-    if hit.prim != NO_HIT {
+    let mut material;
+    if !f.analytic || hit.prim != NO_HIT {
         let tri = &scene.triangles[hit.prim as usize];
-        let sh = &scene.shading[hit.prim as usize];
         let e1 = Vec3::from(tri.e1);
         let e2 = Vec3::from(tri.e2);
         n_obj = e1.cross(e2);
@@ -183,56 +188,64 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
         let mut uv0 = Vec2::new(0.0, 0.0);
         let mut uv1 = Vec2::new(1.0, 0.0);
         let mut uv2 = Vec2::new(0.0, 1.0);
-        if sh.vertex0 != NO_VERTEX {
-            let a = &scene.vertices[sh.vertex0 as usize];
-            let b = &scene.vertices[sh.vertex1 as usize];
-            let c = &scene.vertices[sh.vertex2 as usize];
-            let n = w * Vec3::from(a.normal)
-                + hit.u * Vec3::from(b.normal)
-                + hit.v * Vec3::from(c.normal);
-            if n.dot(n) > 0.0 {
-                ns_obj = n;
+        if f.vertex_attributes {
+            let sh = &scene.shading[hit.prim as usize];
+            if sh.vertex0 != NO_VERTEX {
+                let a = &scene.vertices[sh.vertex0 as usize];
+                let b = &scene.vertices[sh.vertex1 as usize];
+                let c = &scene.vertices[sh.vertex2 as usize];
+                let n = w * Vec3::from(a.normal)
+                    + hit.u * Vec3::from(b.normal)
+                    + hit.v * Vec3::from(c.normal);
+                if n.dot(n) > 0.0 {
+                    ns_obj = n;
+                }
+                uv0 = Vec2::new(a.u, a.v);
+                uv1 = Vec2::new(b.u, b.v);
+                uv2 = Vec2::new(c.u, c.v);
             }
-            uv0 = Vec2::new(a.u, a.v);
-            uv1 = Vec2::new(b.u, b.v);
-            uv2 = Vec2::new(c.u, c.v);
         }
-        uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
-        let duv1 = uv1 - uv0;
-        let duv2 = uv2 - uv0;
-        let det = duv1.x * duv2.y - duv1.y * duv2.x;
-        if det != 0.0 {
-            dpdu = (duv2.y * e1 - duv1.y * e2) / det;
-            dpdv = (duv1.x * e2 - duv2.x * e1) / det;
+        if f.textures || f.bump {
+            uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
+            let duv1 = uv1 - uv0;
+            let duv2 = uv2 - uv0;
+            let det = duv1.x * duv2.y - duv1.y * duv2.x;
+            if det != 0.0 {
+                dpdu = (duv2.y * e1 - duv1.y * e2) / det;
+                dpdv = (duv1.x * e2 - duv2.x * e1) / det;
+            }
         }
-        material = if obj.material != NO_MATERIAL {
-            obj.material
-        } else {
-            tri.material
-        };
+        material = tri.material;
+        if f.two_level && obj.material != NO_MATERIAL {
+            material = obj.material;
+        }
     } else {
-        let p = to_object_point(obj, ray.origin) + hit.t * to_object_vector(obj, ray.dir);
-        let f = analytic_frame(obj.kind, hit.part, p);
-        n_obj = f.normal;
-        ns_obj = f.normal;
-        uv = f.uv;
-        dpdu = f.dpdu;
-        dpdv = f.dpdv;
+        let p = to_object_point(&obj, ray.origin) + hit.t * to_object_vector(&obj, ray.dir);
+        let a = analytic_frame(obj.kind, hit.part, p);
+        n_obj = a.normal;
+        ns_obj = a.normal;
+        uv = a.uv;
+        dpdu = a.dpdu;
+        dpdv = a.dpdv;
         material = obj.material;
     }
-    let mat = &scene.materials[material as usize];
-    let ng = to_world_normal(obj, n_obj).normalize();
-    let mut ns = to_world_normal(obj, ns_obj).normalize();
-    if mat.bump != NO_TEXTURE {
-        let scale = Vec2::from(mat.uv_scale);
-        ns = bump_normal(
-            scene,
-            ns,
-            uv * scale,
-            to_world_vector(obj, dpdu) / scale.x,
-            to_world_vector(obj, dpdv) / scale.y,
-            mat,
-        );
+    let mut ng = n_obj.normalize();
+    let mut ns = ns_obj.normalize();
+    if f.two_level {
+        ng = to_world_normal(&obj, n_obj).normalize();
+        ns = to_world_normal(&obj, ns_obj).normalize();
+    }
+    if f.bump {
+        let mat = &scene.materials[material as usize];
+        if mat.bump != NO_TEXTURE {
+            let scale = Vec2::from(mat.uv_scale);
+            let (mut tu, mut tv) = (dpdu, dpdv);
+            if f.two_level {
+                tu = to_world_vector(&obj, dpdu);
+                tv = to_world_vector(&obj, dpdv);
+            }
+            ns = bump_normal(scene, ns, uv * scale, tu / scale.x, tv / scale.y, mat);
+        }
     }
     let front = ng.dot(ray.dir) < 0.0;
     let facing = if front { 1.0 } else { -1.0 };
@@ -254,7 +267,7 @@ pub fn offset_origin(p: Vec3, n: Vec3) -> Vec3 {
 
 /// The texture colour at a surface (white without a texture).
 pub fn surface_texture(scene: &SceneView, s: &Surface, mat: &Material) -> Vec3 {
-    if mat.texture == NO_TEXTURE {
+    if !scene.features.textures || mat.texture == NO_TEXTURE {
         return Vec3::ONE;
     }
     sample_texture(scene, mat.texture, s.uv * Vec2::from(mat.uv_scale)).truncate()
@@ -309,7 +322,7 @@ pub fn shade_local(
         let r = 2.0 * n_dot_l * s.normal - l;
         let r_dot_v = -r.dot(dir);
         let mut specular = Vec3::ZERO;
-        if r_dot_v > 0.0 {
+        if scene.features.specular && r_dot_v > 0.0 {
             specular = Vec3::from(mat.specular) * r_dot_v.powf(mat.shininess);
         }
         color += transmittance * intensity * (diffuse * n_dot_l + specular);

@@ -44,6 +44,9 @@ pub fn trace_radiance(
     counts: &mut RayCounts,
 ) -> (Vec3, AovSample) {
     let p = scene.params;
+    if !scene.features.ray_tree {
+        return trace_primary(scene, primary, counts);
+    }
     let mut tasks = [RayTask::default(); TASK_STACK_SIZE];
     tasks[0] = RayTask {
         origin: primary.origin,
@@ -71,7 +74,7 @@ pub fn trace_radiance(
         }
         let s = surface_at(scene, &ray, &hit);
         let mat = &scene.materials[s.material as usize];
-        if task.depth == 0 {
+        if scene.features.aovs && task.depth == 0 {
             let albedo = surface_albedo(scene, &s, mat);
             primary_aov = AovSample {
                 depth: hit.t,
@@ -119,6 +122,41 @@ pub fn trace_radiance(
         }
     }
     (color, primary_aov)
+}
+
+/// The radiance along a camera ray when no secondary ray is traced (`ray_tree` off): the
+/// same as [`trace_radiance`]'s first step. Twin of `trace_primary` in `shaders/trace.wgsl`.
+pub fn trace_primary(scene: &SceneView, ray: Ray, counts: &mut RayCounts) -> (Vec3, AovSample) {
+    let mut aov = AovSample {
+        depth: -1.0,
+        ..Default::default()
+    };
+    let hit = scene.trace(ray.origin, ray.dir, T_INF, false).hit;
+    if hit.object == NO_HIT {
+        return (Vec3::from(scene.params.background), aov);
+    }
+    let s = surface_at(scene, &ray, &hit);
+    let mat = &scene.materials[s.material as usize];
+    if scene.features.aovs {
+        let albedo = surface_albedo(scene, &s, mat);
+        aov = AovSample {
+            depth: hit.t,
+            normal_x: s.normal.x,
+            normal_y: s.normal.y,
+            normal_z: s.normal.z,
+            albedo_r: albedo.x,
+            albedo_g: albedo.y,
+            albedo_b: albedo.z,
+        };
+    }
+    let local_weight = 1.0 - mat.reflectivity - mat.transparency;
+    if local_weight > 0.0 {
+        return (
+            local_weight * shade_local(scene, &s, ray.dir, mat, counts),
+            aov,
+        );
+    }
+    (Vec3::ZERO, aov)
 }
 
 /// Trace one pixel's samples of a tile's batch into `out` (`tile.sample_count` of them)
