@@ -70,55 +70,55 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
     let inv_d = safe_inverse(dir);
     var stack: array<u32, STACK_SIZE>;
     var sp = 0u;
-    var index = params.packed_root;
+    var current = params.packed_root;
     loop {
-        let n = packed_nodes[index];
-        let lo_x = unpack2x16float(n.bounds_a.x);
-        let lo_y = unpack2x16float(n.bounds_a.y);
-        let lo_z = unpack2x16float(n.bounds_a.z);
-        let hi_x = unpack2x16float(n.bounds_a.w);
-        let hi_y = unpack2x16float(n.bounds_b_children.x);
-        let hi_z = unpack2x16float(n.bounds_b_children.y);
-        let children = n.bounds_b_children.zw;
-        // Both children's slabs at once: .x is the left child, .y the right.
-        let tx0 = (lo_x - origin.x) * inv_d.x;
-        let tx1 = (hi_x - origin.x) * inv_d.x;
-        let ty0 = (lo_y - origin.y) * inv_d.y;
-        let ty1 = (hi_y - origin.y) * inv_d.y;
-        let tz0 = (lo_z - origin.z) * inv_d.z;
-        let tz1 = (hi_z - origin.z) * inv_d.z;
-        let near = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec2<f32>(0.0)));
-        let far = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec2<f32>(result.hit.t)));
-        let hit = (near <= far) & (children != vec2<u32>(PACKED_NONE));
-        let leaf = (children & vec2<u32>(PACKED_LEAF)) != vec2<u32>(0u);
-        // Leaves first: their hits can shorten the ray for the interior children.
-        if hit.x && leaf.x {
-            if visit_packed_leaf(children.x, origin, dir, shadow, &result) {
-                return result;
+        // Descend until this lane holds a leaf; lanes in lockstep then test leaves together.
+        loop {
+            if (current & PACKED_LEAF) != 0u {
+                break;
+            }
+            let n = packed_nodes[current];
+            let lo_x = unpack2x16float(n.bounds_a.x);
+            let lo_y = unpack2x16float(n.bounds_a.y);
+            let lo_z = unpack2x16float(n.bounds_a.z);
+            let hi_x = unpack2x16float(n.bounds_a.w);
+            let hi_y = unpack2x16float(n.bounds_b_children.x);
+            let hi_z = unpack2x16float(n.bounds_b_children.y);
+            let children = n.bounds_b_children.zw;
+            let tx0 = (lo_x - origin.x) * inv_d.x;
+            let tx1 = (hi_x - origin.x) * inv_d.x;
+            let ty0 = (lo_y - origin.y) * inv_d.y;
+            let ty1 = (hi_y - origin.y) * inv_d.y;
+            let tz0 = (lo_z - origin.z) * inv_d.z;
+            let tz1 = (hi_z - origin.z) * inv_d.z;
+            let near = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec2<f32>(0.0)));
+            let far = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec2<f32>(result.hit.t)));
+            let hit = (near <= far) & (children != vec2<u32>(PACKED_NONE));
+            if hit.x && hit.y {
+                let left_first = near.x <= near.y;
+                current = select(children.y, children.x, left_first);
+                stack[sp] = select(children.x, children.y, left_first);
+                sp += 1u;
+            } else if hit.x || hit.y {
+                current = select(children.y, children.x, hit.x);
+            } else if sp == 0u {
+                current = PACKED_NONE;
+            } else {
+                sp -= 1u;
+                current = stack[sp];
             }
         }
-        if hit.y && leaf.y {
-            if visit_packed_leaf(children.y, origin, dir, shadow, &result) {
-                return result;
-            }
+        if current == PACKED_NONE {
+            break;
         }
-        let go = hit & !leaf & (near < vec2<f32>(result.hit.t));
-        if go.x && go.y {
-            let left_first = near.x <= near.y;
-            index = select(children.y, children.x, left_first);
-            stack[sp] = select(children.x, children.y, left_first);
-            sp += 1u;
-            continue;
-        }
-        if go.x || go.y {
-            index = select(children.y, children.x, go.x);
-            continue;
+        if visit_packed_leaf(current, origin, dir, shadow, &result) {
+            return result;
         }
         if sp == 0u {
             break;
         }
         sp -= 1u;
-        index = stack[sp];
+        current = stack[sp];
     }
     return result;
 }

@@ -374,59 +374,55 @@ fn traverse_packed_with(
     let o = [0, 1, 2].map(|k| glam::Vec4::splat(origin[k]));
     let inv = [0, 1, 2].map(|k| glam::Vec4::splat(inv_d[k]));
     let mut sp = 0usize;
-    let mut index = scene.params.packed_root;
+    let mut current = scene.params.packed_root;
     loop {
-        let n = &scene.decoded_nodes[index as usize];
-        // Lanes 0 and 1: the left and right child (as .x and .y in the shader).
-        let mut near = glam::Vec4::ZERO;
-        let mut far = glam::Vec4::splat(result.hit.t);
-        for axis in 0..3 {
-            let t = (n.slabs[axis] - o[axis]) * inv[axis];
-            let swapped = t.zwxy();
-            near = near.max(t.min(swapped));
-            far = far.min(t.max(swapped));
-        }
-        let near = [near.x, near.y];
-        let far = [far.x, far.y];
-        let children = n.children;
-        let hit = [
-            near[0] <= far[0] && children[0] != PACKED_NONE,
-            near[1] <= far[1] && children[1] != PACKED_NONE,
-        ];
-        let leaf = [
-            children[0] & PACKED_LEAF != 0,
-            children[1] & PACKED_LEAF != 0,
-        ];
-        for c in 0..2 {
-            if hit[c]
-                && leaf[c]
-                && visit_packed_leaf(scene, children[c], origin, dir, shadow, &mut result)
-            {
-                return result;
+        // Descend until this ray holds a leaf (on the GPU, lanes then test leaves together).
+        while current & PACKED_LEAF == 0 {
+            let n = &scene.decoded_nodes[current as usize];
+            // Lanes 0 and 1: the left and right child (as .x and .y in the shader).
+            let mut near = glam::Vec4::ZERO;
+            let mut far = glam::Vec4::splat(result.hit.t);
+            for axis in 0..3 {
+                let t = (n.slabs[axis] - o[axis]) * inv[axis];
+                let swapped = t.zwxy();
+                near = near.max(t.min(swapped));
+                far = far.min(t.max(swapped));
+            }
+            let children = n.children;
+            let hit = [
+                near.x <= far.x && children[0] != PACKED_NONE,
+                near.y <= far.y && children[1] != PACKED_NONE,
+            ];
+            if hit[0] && hit[1] {
+                let left_first = near.x <= near.y;
+                let (first, second) = if left_first {
+                    (children[0], children[1])
+                } else {
+                    (children[1], children[0])
+                };
+                current = first;
+                stack[sp] = second;
+                sp += 1;
+            } else if hit[0] || hit[1] {
+                current = if hit[0] { children[0] } else { children[1] };
+            } else if sp == 0 {
+                current = PACKED_NONE;
+            } else {
+                sp -= 1;
+                current = stack[sp];
             }
         }
-        let go = [0, 1].map(|c| hit[c] && !leaf[c] && near[c] < result.hit.t);
-        if go[0] && go[1] {
-            let left_first = near[0] <= near[1];
-            let (first, second) = if left_first {
-                (children[0], children[1])
-            } else {
-                (children[1], children[0])
-            };
-            index = first;
-            stack[sp] = second;
-            sp += 1;
-            continue;
+        if current == PACKED_NONE {
+            break;
         }
-        if go[0] || go[1] {
-            index = if go[0] { children[0] } else { children[1] };
-            continue;
+        if visit_packed_leaf(scene, current, origin, dir, shadow, &mut result) {
+            return result;
         }
         if sp == 0 {
             break;
         }
         sp -= 1;
-        index = stack[sp];
+        current = stack[sp];
     }
     result
 }
