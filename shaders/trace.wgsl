@@ -5,10 +5,9 @@
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<uniform> tile: Tile;
-@group(0) @binding(2) var<storage, read> nodes: array<BvhNode>;
-@group(0) @binding(3) var<storage, read> triangles: array<Triangle>;
-@group(0) @binding(4) var<storage, read> shading: array<TriangleShading>;
-@group(0) @binding(5) var<storage, read> vertices: array<Vertex>;
+// Bindings 2 (nodes), 3 (triangles), 4 (shading), 5 (vertices) and 15 (packed nodes) are
+// declared by src/gpu/split.rs with their `*_at` loaders: a buffer larger than one
+// binding is split over several.
 @group(0) @binding(6) var<storage, read> objects: array<Object>;
 @group(0) @binding(7) var<storage, read> materials: array<Material>;
 @group(0) @binding(8) var<storage, read> lights: array<Light>;
@@ -21,8 +20,6 @@
 @group(0) @binding(13) var<storage, read> sample_table: array<vec2<f32>>;
 // What each sample's camera ray hit first (only with AOVS).
 @group(0) @binding(14) var<storage, read_write> aov_samples: array<AovSample>;
-// The one mesh's BVH in the packed layout (only with PACKED_NODES).
-@group(0) @binding(15) var<storage, read> packed_nodes: array<PackedNode>;
 
 // The camera ray's first hit, for the AOVs.
 var<private> primary_aov: AovSample;

@@ -125,7 +125,10 @@ pub fn bench(
     let (first, adapter, last) = match (backend, gpu) {
         (BenchBackend::Gpu, Some(ctx)) => {
             let t = Instant::now();
-            ctx.pipelines(&frame_data.features);
+            ctx.pipelines(
+                &frame_data.features,
+                &crate::gpu::split::SplitLayout::for_buffers(&buffers, ctx.max_binding()),
+            );
             pipeline_s = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let (mut r, o) = GpuRenderer::new(ctx, &buffers, &frame_data, options)?;

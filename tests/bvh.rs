@@ -197,3 +197,14 @@ fn packed_bvh_matches_brute_force() {
         check_against_brute_force(&scene, &accel, 4000);
     }
 }
+
+/// The report's check (chapter 8.1): the lamp renders the same with and without the BVH.
+#[test]
+fn the_lamp_renders_the_same_with_and_without_the_bvh() {
+    let mut scene = common::scene("scenes/lamp.toml");
+    scene.image.width = 96;
+    scene.image.height = 72;
+    let with = common::render(&scene, strahl::render::Backend::Cpu(Traversal::Bvh));
+    let without = common::render(&scene, strahl::render::Backend::Cpu(Traversal::BruteForce));
+    common::assert_images_close("lamp-brute-force", &without, &with, 0.0, 0, 1.0);
+}

@@ -332,3 +332,74 @@ fn oversized_textures_are_downscaled_to_fit() {
     );
     assert_eq!(t.texels.len(), (t.width * t.height) as usize);
 }
+
+/// Geometry over the binding limit is split over several bindings: with bindings capped
+/// at 1 MiB (`STRAHL_MAX_BINDING_MIB`), an 80k-triangle mesh and a thousand instances
+/// need several chunks per array, and still render as the CPU does.
+#[test]
+fn geometry_over_the_binding_limit_is_split() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = common::output_dir().join("split");
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("torus80k.obj");
+    std::fs::write(&obj, torus_obj(200, 200)).unwrap();
+    let single = format!(
+        "[image]\nwidth = 96\nheight = 72\nambient = [0.2, 0.2, 0.2]\n[camera]\nposition = [0.0, 1.5, 2.2]\nlook_at = [0.0, 0.0, 0.0]\n[[lights]]\ntype = \"directional\"\ndirection = [-1.0, -2.0, -0.5]\n[[objects]]\ntype = \"mesh\"\nfile = \"{}\"\n",
+        obj.display()
+    );
+    let instanced = format!(
+        "[image]\nwidth = 96\nheight = 72\n[camera]\nposition = [0.0, 3.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n[meshes.t]\nfile = \"{}\"\n[[lights]]\ntype = \"point\"\nposition = [1.0, 5.0, 2.0]\n{}",
+        obj.display(),
+        (0..9)
+            .map(|k| format!("[[objects]]\ntype = \"instance\"\nmesh = \"t\"\ntransform = [{{ translate = [{}, 0.0, {}] }}]\n", (k % 3) as f32 * 1.8 - 1.8, (k / 3) as f32 * 1.8 - 1.8))
+            .collect::<String>()
+    );
+    for (name, text) in [("single", single), ("instanced", instanced)] {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, &text).unwrap();
+        let scene = Scene::load(&path).unwrap();
+        let buffers = SceneBuffers::build(&scene, &AccelOptions::default()).unwrap();
+        let layout = strahl::gpu::split::SplitLayout::for_buffers(&buffers, 1 << 20);
+        assert!(
+            layout.arrays[1].1 >= 3,
+            "{name}: triangles in {} chunks",
+            layout.arrays[1].1
+        );
+        let out = |b: &str| dir.join(format!("{name}-{b}.png"));
+        for backend in ["gpu", "cpu"] {
+            let output = Command::new(env!("CARGO_BIN_EXE_strahl"))
+                .args(["render", "--backend", backend, "-q", "-o"])
+                .arg(out(backend))
+                .arg(&path)
+                .env("STRAHL_MAX_BINDING_MIB", "1")
+                .output()
+                .unwrap();
+            assert!(
+                output.status.success(),
+                "{name} {backend}: {}",
+                String::from_utf8_lossy(&output.stderr)
+            );
+        }
+        let load = |b: &str| {
+            let img = image::open(out(b)).unwrap().to_rgb8();
+            common::Rendered {
+                width: img.width(),
+                height: img.height(),
+                pixels: img
+                    .pixels()
+                    .map(|p| p.0.map(|c| strahl::film::srgb_to_linear(c as f32 / 255.0)))
+                    .collect(),
+            }
+        };
+        common::assert_images_close(
+            &format!("split-{name}"),
+            &load("gpu"),
+            &load("cpu"),
+            0.5,
+            2,
+            0.999,
+        );
+    }
+}

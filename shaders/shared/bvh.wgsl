@@ -42,7 +42,7 @@ fn visit_packed_leaf(leaf: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result
     let first = leaf & 0x07ffffffu;
     let count = (leaf >> 27u) & 15u;
     for (var k = first; k < first + count; k++) {
-        let tri = triangles[k];
+        let tri = triangle_at(k);
         let r = intersect_triangle(tri, o, d, (*result).hit.t);
         if r.x != T_INF {
             if shadow {
@@ -77,7 +77,7 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
             if (current & PACKED_LEAF) != 0u {
                 break;
             }
-            let n = packed_nodes[current];
+            let n = packed_node_at(current);
             let lo_x = unpack2x16float(n.bounds_a.x);
             let lo_y = unpack2x16float(n.bounds_a.y);
             let lo_z = unpack2x16float(n.bounds_a.z);
@@ -144,7 +144,7 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
     var o = origin;
     var d = dir;
     var inv_d = safe_inverse(dir);
-    if box_entry(nodes[0].aabb_min, nodes[0].aabb_max, o, inv_d, result.hit.t) == T_INF {
+    if box_entry(node_at(0).aabb_min, node_at(0).aabb_max, o, inv_d, result.hit.t) == T_INF {
         return result;
     }
     var stack: array<u32, STACK_SIZE>;
@@ -161,11 +161,11 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
         index = objects[0].root;
     }
     loop {
-        let node = nodes[index];
+        let node = node_at(index);
         if node.prim_count == 0u {
             let l = node.left_first;
-            let left = nodes[l];
-            let right = nodes[l + 1u];
+            let left = node_at(l);
+            let right = node_at(l + 1u);
             let tl = box_entry(left.aabb_min, left.aabb_max, o, inv_d, result.hit.t);
             let tr = box_entry(right.aabb_min, right.aabb_max, o, inv_d, result.hit.t);
             if tl != T_INF || tr != T_INF {
@@ -187,14 +187,14 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
             }
         } else if !TWO_LEVEL || blas_sp != NO_HIT {
             for (var k = node.left_first; k < node.left_first + node.prim_count; k++) {
-                let r = intersect_triangle(triangles[k], o, d, result.hit.t);
+                let r = intersect_triangle(triangle_at(k), o, d, result.hit.t);
                 if r.x != T_INF {
                     if shadow {
                         if !TRANSPARENT_SHADOWS {
                             result.transmittance = 0.0;
                             return result;
                         }
-                        let m = select(triangles[k].material, instance_material, instance_material != NO_MATERIAL);
+                        let m = select(triangle_at(k).material, instance_material, instance_material != NO_MATERIAL);
                         result.transmittance *= materials[m].transparency;
                         if result.transmittance == 0.0 {
                             return result;

@@ -130,7 +130,7 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
     var dpdu = vec3<f32>(0.0);
     var dpdv = vec3<f32>(0.0);
     if !ANALYTIC || hit.prim != NO_HIT {
-        let tri = triangles[hit.prim];
+        let tri = triangle_at(hit.prim);
         n_obj = cross(tri.e1, tri.e2);
         ns_obj = n_obj;
         let w = 1.0 - hit.u - hit.v;
@@ -138,11 +138,11 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
         var uv1 = vec2<f32>(1.0, 0.0);
         var uv2 = vec2<f32>(0.0, 1.0);
         if VERTEX_ATTRIBUTES {
-            let sh = shading[hit.prim];
+            let sh = shading_at(hit.prim);
             if sh.vertex0 != NO_VERTEX {
-                let a = vertices[sh.vertex0];
-                let b = vertices[sh.vertex1];
-                let c = vertices[sh.vertex2];
+                let a = vertex_at(sh.vertex0);
+                let b = vertex_at(sh.vertex1);
+                let c = vertex_at(sh.vertex2);
                 let n = w * a.normal + hit.u * b.normal + hit.v * c.normal;
                 if dot(n, n) > 0.0 {
                     ns_obj = n;

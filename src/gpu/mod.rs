@@ -5,6 +5,7 @@ pub mod pipeline;
 pub mod reconstruct;
 pub mod renderer;
 pub mod shaders;
+pub mod split;
 pub mod trace;
 
 use crate::error::{Error, Result};
@@ -21,10 +22,14 @@ pub struct GpuContext {
     /// What the adapter is.
     pub info: wgpu::AdapterInfo,
     /// The stages' pipelines for each set of features, compiled on first use.
-    pipelines: std::sync::Mutex<
-        std::collections::HashMap<crate::render::Features, std::sync::Arc<Pipelines>>,
-    >,
+    pipelines: std::sync::Mutex<PipelineCache>,
 }
+
+/// Compiled pipelines by the features and buffer split they were specialised to.
+type PipelineCache = std::collections::HashMap<
+    (crate::render::Features, split::SplitLayout),
+    std::sync::Arc<Pipelines>,
+>;
 
 /// The compiled pipelines of every stage.
 pub struct Pipelines {
@@ -135,14 +140,18 @@ impl GpuContext {
 
     /// The stages' pipelines specialised to `features` (compiled once per device and
     /// features; lavapipe compiles again on the first dispatch).
-    pub fn pipelines(&self, features: &crate::render::Features) -> std::sync::Arc<Pipelines> {
+    pub fn pipelines(
+        &self,
+        features: &crate::render::Features,
+        split: &split::SplitLayout,
+    ) -> std::sync::Arc<Pipelines> {
         let mut cache = self.pipelines.lock().expect("not poisoned");
         cache
-            .entry(*features)
+            .entry((*features, *split))
             .or_insert_with(|| {
                 let constants = features.constants();
                 std::sync::Arc::new(Pipelines {
-                    trace: trace::pipeline(&self.device, &constants),
+                    trace: trace::pipeline(&self.device, &constants, split),
                     reconstruct: reconstruct::pipeline(&self.device, &constants),
                 })
             })

@@ -44,16 +44,17 @@ pub struct StagePipeline {
 }
 
 impl StagePipeline {
-    /// Compile a stage with explicit bindings and pipeline-overridable constants.
+    /// Compile a stage's source with explicit bindings and pipeline-overridable constants.
     pub fn new(
         device: &wgpu::Device,
         stage: super::shaders::Stage,
+        source: String,
         bindings: &[(u32, Kind)],
         constants: &[(&str, f64)],
     ) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(stage.name),
-            source: wgpu::ShaderSource::Wgsl(stage.source().into()),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(stage.name),
@@ -78,13 +79,16 @@ impl StagePipeline {
         Self { layout, pipeline }
     }
 
-    /// A bind group of whole buffers, in binding order.
-    pub fn bind_group(&self, device: &wgpu::Device, buffers: &[&wgpu::Buffer]) -> wgpu::BindGroup {
+    /// A bind group of whole buffers at the given bindings.
+    pub fn bind_group(
+        &self,
+        device: &wgpu::Device,
+        buffers: &[(u32, &wgpu::Buffer)],
+    ) -> wgpu::BindGroup {
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
+            .map(|&(binding, b)| wgpu::BindGroupEntry {
+                binding,
                 resource: b.as_entire_binding(),
             })
             .collect();

@@ -16,5 +16,11 @@ const BINDINGS: [(u32, Kind); 6] = [
 
 /// The reconstruction stage's pipeline.
 pub fn pipeline(device: &wgpu::Device, constants: &[(&str, f64)]) -> StagePipeline {
-    StagePipeline::new(device, RECONSTRUCT_STAGE, &BINDINGS, constants)
+    StagePipeline::new(
+        device,
+        RECONSTRUCT_STAGE,
+        RECONSTRUCT_STAGE.source(),
+        &BINDINGS,
+        constants,
+    )
 }

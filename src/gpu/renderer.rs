@@ -2,6 +2,7 @@
 //! sample batch (trace, then reconstruct into the film), then one readback.
 
 use super::GpuContext;
+use super::split::{self, SplitLayout};
 use crate::buffers::SceneBuffers;
 use crate::cpu::DispatchCounts;
 use crate::error::{Error, Result};
@@ -68,17 +69,42 @@ impl<'a> GpuRenderer<'a> {
                 }),
             )
         };
-        let nodes = storage("BVH nodes", &non_empty(&buffers.nodes))?;
-        let triangles = storage("triangles", &non_empty(&buffers.triangles))?;
-        let shading = storage("triangle shading data", &non_empty(&buffers.shading))?;
-        let vertices = storage("vertices", &non_empty(&buffers.vertices))?;
+        // The geometry arrays, each cut into chunks that fit one binding.
+        let split = SplitLayout::for_buffers(buffers, max_binding);
+        let storage_bindings = 9 + split.all_bindings().len() as u32;
+        let allowed = device.limits().max_storage_buffers_per_shader_stage;
+        if storage_bindings > allowed {
+            return Err(Error::Gpu(format!(
+                "the scene needs {storage_bindings} storage bindings to fit this device's {} MiB binding limit, over its {allowed} per stage",
+                max_binding >> 20
+            )));
+        }
+        let geometry_bytes = [
+            non_empty(&buffers.nodes),
+            non_empty(&buffers.triangles),
+            non_empty(&buffers.shading),
+            non_empty(&buffers.vertices),
+            non_empty(&buffers.packed_nodes),
+        ];
+        let mut geometry: Vec<(u32, wgpu::Buffer)> = Vec::new();
+        for (k, bytes) in geometry_bytes.iter().enumerate() {
+            let label = split::ARRAYS[k].name;
+            for (chunk, binding) in split.chunks(k, bytes).into_iter().zip(split.bindings(k)) {
+                let data = if chunk.is_empty() {
+                    &bytes[..split::ARRAYS[k].stride as usize]
+                } else {
+                    chunk
+                };
+                geometry.push((binding, storage(label, data)?));
+            }
+        }
         let objects = storage("objects", &non_empty(&buffers.objects))?;
         let materials = storage("materials", &non_empty(&buffers.materials))?;
         let lights = storage("lights", &non_empty(&buffers.lights))?;
         let textures = storage("texture table", &non_empty(&buffers.textures))?;
         let texels = storage("texels", &non_empty(&buffers.texels))?;
         let sample_table = storage("sample table", &non_empty(&frame.sample_table))?;
-        let packed_nodes = storage("packed BVH nodes", &non_empty(&buffers.packed_nodes))?;
+
         let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
             contents: bytemuck::bytes_of(params),
@@ -101,7 +127,14 @@ impl<'a> GpuRenderer<'a> {
             t => t.clamp(8, 4096),
         };
         // No tile larger than the image: small images get bigger sample batches.
-        let tile_side = tile_side.min(params.width.max(params.height).max(8));
+        let mut tile_side = tile_side.min(params.width.max(params.height).max(8));
+        // And no tile whose one-sample batch would not fit a binding.
+        let reach = 2 * filter_reach(params.filter_radius) as u64;
+        while tile_side > 8
+            && (tile_side as u64 + reach).pow(2) * size_of::<AovSample>() as u64 > max_binding
+        {
+            tile_side /= 2;
+        }
         options.tile_size = tile_side;
         let trace_side = tile_side as u64 + 2 * filter_reach(params.filter_radius) as u64;
         let trace_pixels = trace_side * trace_side;
@@ -169,37 +202,31 @@ impl<'a> GpuRenderer<'a> {
             mapped_at_creation: false,
         });
 
-        let pipelines = ctx.pipelines(&frame.features);
-        let trace_group = pipelines.trace.bind_group(
-            device,
-            &[
-                &params_buffer,
-                &tile,
-                &nodes,
-                &triangles,
-                &shading,
-                &vertices,
-                &objects,
-                &materials,
-                &lights,
-                &textures,
-                &texels,
-                &samples,
-                &counters,
-                &sample_table,
-                &aov_samples,
-                &packed_nodes,
-            ],
-        );
+        let pipelines = ctx.pipelines(&frame.features, &split);
+        let mut trace_bindings: Vec<(u32, &wgpu::Buffer)> = vec![
+            (0, &params_buffer),
+            (1, &tile),
+            (6, &objects),
+            (7, &materials),
+            (8, &lights),
+            (9, &textures),
+            (10, &texels),
+            (11, &samples),
+            (12, &counters),
+            (13, &sample_table),
+            (14, &aov_samples),
+        ];
+        trace_bindings.extend(geometry.iter().map(|(b, buf)| (*b, buf)));
+        let trace_group = pipelines.trace.bind_group(device, &trace_bindings);
         let reconstruct_group = pipelines.reconstruct.bind_group(
             device,
             &[
-                &params_buffer,
-                &tile,
-                &samples,
-                &film,
-                &aov_samples,
-                &aov_film,
+                (0, &params_buffer),
+                (1, &tile),
+                (2, &samples),
+                (3, &film),
+                (4, &aov_samples),
+                (5, &aov_film),
             ],
         );
         if let Some(e) = pollster::block_on(validation.pop()) {

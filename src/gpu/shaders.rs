@@ -68,9 +68,19 @@ pub const RECONSTRUCT_STAGE: Stage = Stage {
 pub const STAGES: [Stage; 2] = [TRACE_STAGE, RECONSTRUCT_STAGE];
 
 impl Stage {
-    /// The complete WGSL source of the stage.
+    /// The complete WGSL source of the stage, with its geometry arrays in one binding
+    /// each.
     pub fn source(&self) -> String {
+        self.source_with(&super::split::SplitLayout::new([1; 5], u64::MAX))
+    }
+
+    /// The complete WGSL source of the stage with the geometry arrays cut as `split`
+    /// says (only the trace stage reads them).
+    pub fn source_with(&self, split: &super::split::SplitLayout) -> String {
         let mut out = String::new();
+        if self.name == TRACE_STAGE.name {
+            out.push_str(&split.wgsl());
+        }
         for (path, text) in self.modules {
             out.push_str("// ---- ");
             out.push_str(path);
@@ -83,7 +93,12 @@ impl Stage {
 
     /// Parse and validate the stage with naga; the error names the module and line.
     pub fn validate(&self) -> Result<naga::Module, String> {
-        let source = self.source();
+        self.validate_with(&super::split::SplitLayout::new([1; 5], u64::MAX))
+    }
+
+    /// [`validate`](Self::validate) the stage with its geometry arrays cut as `split` says.
+    pub fn validate_with(&self, split: &super::split::SplitLayout) -> Result<naga::Module, String> {
+        let source = self.source_with(split);
         let module = naga::front::wgsl::parse_str(&source)
             .map_err(|e| format!("{}: {}", self.name, e.emit_to_string(&source)))?;
         naga::valid::Validator::new(

@@ -2,15 +2,12 @@
 
 use super::pipeline::{Kind, StagePipeline};
 use super::shaders::TRACE_STAGE;
+use super::split::SplitLayout;
 
-/// Bindings of the trace stage, in binding order: (binding, kind).
-const BINDINGS: [(u32, Kind); 16] = [
+/// The trace stage's bindings besides the split geometry arrays: (binding, kind).
+const BINDINGS: [(u32, Kind); 11] = [
     (0, Kind::Uniform),
     (1, Kind::Uniform),
-    (2, Kind::Read),
-    (3, Kind::Read),
-    (4, Kind::Read),
-    (5, Kind::Read),
     (6, Kind::Read),
     (7, Kind::Read),
     (8, Kind::Read),
@@ -20,10 +17,22 @@ const BINDINGS: [(u32, Kind); 16] = [
     (12, Kind::ReadWrite),
     (13, Kind::Read),
     (14, Kind::ReadWrite),
-    (15, Kind::Read),
 ];
 
-/// The trace stage's pipeline.
-pub fn pipeline(device: &wgpu::Device, constants: &[(&str, f64)]) -> StagePipeline {
-    StagePipeline::new(device, TRACE_STAGE, &BINDINGS, constants)
+/// The trace stage's pipeline, with its geometry arrays cut as `split` says.
+pub fn pipeline(
+    device: &wgpu::Device,
+    constants: &[(&str, f64)],
+    split: &SplitLayout,
+) -> StagePipeline {
+    let mut bindings = BINDINGS.to_vec();
+    bindings.extend(split.all_bindings().into_iter().map(|b| (b, Kind::Read)));
+    bindings.sort_by_key(|b| b.0);
+    StagePipeline::new(
+        device,
+        TRACE_STAGE,
+        TRACE_STAGE.source_with(split),
+        &bindings,
+        constants,
+    )
 }
