@@ -270,7 +270,9 @@ impl SceneBuffers {
 
     /// Build a mesh's BVH and append its triangles in leaf order.
     fn add_mesh(&mut self, mesh: &Mesh, options: &BuildOptions) -> Blas {
+        use rayon::prelude::*;
         let boxes: Vec<Aabb> = (0..mesh.triangles.len())
+            .into_par_iter()
             .map(|t| Aabb::from_points(&mesh.corners(t)))
             .collect();
         let bvh = bvh::build(&boxes, options);
@@ -286,29 +288,30 @@ impl SceneBuffers {
                     ..Default::default()
                 }));
         }
-        self.triangles.reserve(bvh.indices.len());
-        self.shading.reserve(bvh.indices.len());
-        for &t in &bvh.indices {
+        // The triangles in leaf order, with their shading data.
+        self.triangles.par_extend(bvh.indices.par_iter().map(|&t| {
             let [a, b, c] = mesh.corners(t as usize);
-            self.triangles.push(Triangle {
+            Triangle {
                 v0: a.to_array(),
                 e1: (b - a).to_array(),
                 e2: (c - a).to_array(),
                 material: mesh.materials[t as usize],
                 ..Default::default()
-            });
-            let [i0, i1, i2] = if with_vertices {
+            }
+        }));
+        self.shading.par_extend(bvh.indices.par_iter().map(|&t| {
+            let [vertex0, vertex1, vertex2] = if with_vertices {
                 mesh.triangles[t as usize].map(|i| vertex_base + i)
             } else {
                 [NO_VERTEX; 3]
             };
-            self.shading.push(TriangleShading {
-                vertex0: i0,
-                vertex1: i1,
-                vertex2: i2,
+            TriangleShading {
+                vertex0,
+                vertex1,
+                vertex2,
                 pad0: 0,
-            });
-        }
+            }
+        }));
         Blas { bvh, tri_offset }
     }
 

@@ -28,8 +28,9 @@ pub fn build(bounds: &[Aabb], options: &BuildOptions) -> Bvh {
     if bounds.is_empty() {
         return Bvh::default();
     }
+    use rayon::prelude::*;
     let centroids: Vec<Vec3> = bounds
-        .iter()
+        .par_iter()
         .map(|b| if b.is_empty() { Vec3::ZERO } else { b.center() })
         .collect();
     let mut indices: Vec<u32> = (0..bounds.len() as u32).collect();

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# strahl next to its peers on the canonical scene (../shared/peers/SCENE.md), in one run:
+# the peers' benchmark (Embree, Mitsuba, POV-Ray; ../shared/peers/run_all.sh), then
+# `strahl bench` on both meshes and both backends, RUNS times interleaved, then one table
+# of medians with every row's ratio to Embree rtcIntersect1 (medium BVH).
+#   benches/compare_peers.sh [RUNS]      (default 3; needs ../shared and a release build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+RUNS="${1:-3}"
+SHARED="$(cd .. && pwd)/shared"
+[ -d "$SHARED/peers" ] || { echo "compare_peers: $SHARED/peers is not here" >&2; exit 1; }
+OUT=/tmp/strahl-peers
+mkdir -p "$OUT"
+cargo build --release --quiet
+bash "$SHARED/peers/run_all.sh" --runs "$RUNS" --no-validate > "$OUT/peers.md" 2> "$OUT/peers.log"
+: > "$OUT/strahl.jsonl"
+for r in $(seq 1 "$RUNS"); do
+  for mesh in bunny dragon; do
+    ./target/release/strahl bench "$SHARED/bench/$mesh.toml" --backend both --frames 5 --json >> "$OUT/strahl.jsonl"
+  done
+done
+python3 - "$OUT/peers.md" "$OUT/strahl.jsonl" "$SHARED/peers/RESULTS.md" <<'PY'
+import json, statistics, sys
+peers = {}
+for line in open(sys.argv[1]):
+    cells = [c.strip() for c in line.strip().strip('|').split('|')]
+    if len(cells) == 11 and cells[0] in ('bunny', 'dragon'):
+        mesh, peer, variant = cells[0], cells[1], cells[2]
+        peers[(mesh, peer, variant)] = dict(build=float(cells[4]), render=float(cells[6]), mrays=float(cells[9]))
+rows = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
+print("| mesh | renderer | variant | build s | render s | Mrays/s | x Embree rtcIntersect1 |")
+print("|---|---|---|---:|---:|---:|---:|")
+for mesh in ('bunny', 'dragon'):
+    ref = peers.get((mesh, 'embree', 'rtcIntersect1, medium BVH'))
+    line = []
+    for backend in ('gpu', 'cpu'):
+        sel = [r for r in rows if mesh in r['scene'] and r['backend'] == backend]
+        if not sel:
+            continue
+        m = statistics.median(r['mrays_per_s'] for r in sel)
+        b = statistics.median(r['build_s'] for r in sel)
+        f = statistics.median(r['frame_s'] for r in sel)
+        name = 'strahl GPU (%s)' % sel[0]['adapter'] if backend == 'gpu' else 'strahl CPU twin (%s)' % sel[0]['adapter']
+        ratio = m / ref['mrays'] if ref else float('nan')
+        print(f"| {mesh} | {name} | packed BVH2, {len(sel)} runs | {b:.3f} | {f:.3f} | {m:.1f} | {ratio:.2f} |")
+    for (pm, peer, variant), v in sorted(peers.items()):
+        if pm != mesh:
+            continue
+        ratio = v['mrays'] / ref['mrays'] if ref else float('nan')
+        print(f"| {mesh} | {peer} | {variant} | {v['build']:.3f} | {v['render']:.3f} | {v['mrays']:.1f} | {ratio:.2f} |")
+PY
