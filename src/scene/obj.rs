@@ -50,7 +50,8 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let mut reader = BufReader::new(text);
+    let uncommented = strip_inline_comments(text);
+    let mut reader = BufReader::new(uncommented.as_ref());
     let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
         let full = folder.join(mtl_path);
         let text = match std::fs::read(&full) {
@@ -64,6 +65,7 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
                 return Ok((Vec::new(), Default::default()));
             }
         };
+        let text = strip_inline_comments(&text).into_owned();
         if let Err((line, message)) = check_mtl(&text) {
             log::warn!(
                 "{}:{line}: {message}; material library not loaded, using the scene's material",
@@ -248,6 +250,27 @@ fn map_file_name(statement: &str) -> (PathBuf, Option<f32>) {
     (PathBuf::from(file), strength)
 }
 
+/// The text with comments that follow a record on its line (`Kd 1 1 1  # white`)
+/// removed, which tobj would read as part of names and file names. A `#` counts as a
+/// comment where it starts a word; lines keep their numbers. Borrowed when there are none.
+fn strip_inline_comments(text: &[u8]) -> std::borrow::Cow<'_, [u8]> {
+    let comment_at = |line: &[u8]| {
+        (1..line.len()).find(|&i| line[i] == b'#' && line[i - 1].is_ascii_whitespace())
+    };
+    let has_comment = text.split(|&b| b == b'\n').any(|l| comment_at(l).is_some());
+    if !has_comment {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = Vec::with_capacity(text.len());
+    for (k, line) in text.split(|&b| b == b'\n').enumerate() {
+        if k > 0 {
+            out.push(b'\n');
+        }
+        out.extend_from_slice(&line[..comment_at(line).unwrap_or(line.len())]);
+    }
+    std::borrow::Cow::Owned(out)
+}
+
 /// Check the MTL records that tobj cannot read safely (a colour with fewer than three
 /// numbers makes it panic): the 1-based line and what is wrong.
 fn check_mtl(text: &[u8]) -> Result<(), (usize, String)> {
@@ -380,6 +403,32 @@ mod tests {
         assert_eq!(f, PathBuf::from("bricks_height.png"));
         assert_eq!(s, Some(0.25));
         assert_eq!(map_file_name("wood.png"), (PathBuf::from("wood.png"), None));
+    }
+
+    #[test]
+    fn comments_after_records_are_not_part_of_names() {
+        let dir = std::env::temp_dir().join(format!("strahl-obj-comments-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("c.mtl"),
+            "newmtl red  # the red one\nKd 0.8 0.1 0.1 # diffuse\nNs 12 # shininess\n",
+        )
+        .unwrap();
+        let obj = b"mtllib c.mtl # library\nv 0 0 0\nv 1 0 0 # x\nv 0 1 0\nusemtl red # use it\nf 1 2 3 # one face\n";
+        let file = parse(obj, &dir.join("c.obj")).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(file.materials.len(), 1);
+        assert_eq!(file.materials[0].name, "red");
+        assert_eq!(file.triangle_materials, vec![Some(0)]);
+        assert_eq!(file.mesh.triangles.len(), 1);
+        assert_eq!(
+            strip_inline_comments(b"v 1 2 3\n# whole line\n").as_ref(),
+            b"v 1 2 3\n# whole line\n"
+        );
+        assert_eq!(
+            strip_inline_comments(b"map_Kd a#b.png\n").as_ref(),
+            b"map_Kd a#b.png\n"
+        );
     }
 
     #[test]
