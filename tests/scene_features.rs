@@ -144,7 +144,7 @@ fn sixty_four_textures_render_on_vulkan_and_gl() {
     if !output.status.success() {
         let ci = std::env::var("CI").is_ok_and(|v| v == "true");
         assert!(!ci, "the GL backend failed in CI: {stderr}");
-        eprintln!("skipping the GL half: {stderr}");
+        common::skip(&format!("the GL half: {stderr}"));
         return;
     }
     let gl = image::open(&out).unwrap().to_rgb8();

@@ -18,10 +18,10 @@ fn shared(name: &str) -> Option<PathBuf> {
     if dir.is_dir() {
         Some(dir)
     } else {
-        eprintln!(
-            "skipping: {} is not here (only checkouts beside shared/ have it)",
+        common::skip(&format!(
+            "{}: not here (only checkouts beside shared/ have it)",
             dir.display()
-        );
+        ));
         None
     }
 }
@@ -76,7 +76,7 @@ fn real_meshes_trace_the_same_with_and_without_the_bvh() {
     for file in files {
         let path = models.join(file);
         let Ok(text) = std::fs::read_to_string(&path) else {
-            eprintln!("skipping {}: not readable", path.display());
+            common::skip(&format!("{}: not readable", path.display()));
             continue;
         };
         let (lo, hi) = obj_bounds(&text);

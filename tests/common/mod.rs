@@ -26,10 +26,18 @@ pub fn gpu() -> Option<&'static GpuContext> {
             if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
                 panic!("CI=true but no GPU adapter: {e} (install mesa-vulkan-drivers)");
             }
-            eprintln!("skipping GPU test: {e}");
+            skip(&format!("GPU test: {e}"));
             None
         }
     }
+}
+
+/// Say that (and why) a test skips its work. Written to the process's stderr directly,
+/// not through `eprintln!`, so that the reason shows even while the harness captures
+/// test output.
+pub fn skip(reason: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "skipping {reason}");
 }
 
 /// Load a scene from the repository (path relative to the root).
