@@ -1,19 +1,103 @@
 //! Top-down BVH construction: binned SAH (parallel over subtrees) or median split.
+//!
+//! The build works on an array of 32-byte primitive references (box and index) that it
+//! partitions in place, so that every pass over a node reads memory front to back; each
+//! partition also gathers the two children's bounds. Subtrees below
+//! [`PARALLEL_THRESHOLD`] primitives are written straight into a flat node array.
 
 use super::{Aabb, BuildOptions, Bvh, SplitMethod};
 use crate::types::BvhNode;
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 /// Ranges at least this large build their two subtrees in parallel.
 const PARALLEL_THRESHOLD: usize = 4096;
 
-/// A node of the temporary tree, before flattening.
+/// Node sizes from which binning and bounds run in parallel chunks.
+const PARALLEL_BINNING: usize = 16384;
+
+/// A primitive during the build: its box (SIMD lanes) and its index.
+#[derive(Clone, Copy)]
+struct PrimRef {
+    min: Vec3A,
+    max: Vec3A,
+    index: u32,
+}
+
+impl PrimRef {
+    /// The box's centre (the origin for an empty box, which can never be hit).
+    fn centroid(&self) -> Vec3A {
+        let c = (self.min + self.max) * 0.5;
+        if self.min.cmple(self.max).all() {
+            c
+        } else {
+            Vec3A::ZERO
+        }
+    }
+}
+
+/// A box in SIMD lanes, the build's working twin of [`Aabb`].
+#[derive(Clone, Copy)]
+struct Box3 {
+    min: Vec3A,
+    max: Vec3A,
+}
+
+impl Box3 {
+    const EMPTY: Box3 = Box3 {
+        min: Vec3A::INFINITY,
+        max: Vec3A::NEG_INFINITY,
+    };
+
+    fn union(self, other: Box3) -> Box3 {
+        Box3 {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+
+    fn grow(self, p: Vec3A) -> Box3 {
+        Box3 {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
+    }
+
+    fn half_area(&self) -> f32 {
+        self.aabb().half_area()
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb {
+            min: self.min.into(),
+            max: self.max.into(),
+        }
+    }
+}
+
+/// A range's bounds and the bounds of its centroids.
+type RangeBounds = (Box3, Box3);
+
+const NO_BOUNDS: RangeBounds = (Box3::EMPTY, Box3::EMPTY);
+
+fn join_bounds(a: RangeBounds, b: RangeBounds) -> RangeBounds {
+    (a.0.union(b.0), a.1.union(b.1))
+}
+
+fn add_bounds(acc: RangeBounds, r: &PrimRef) -> RangeBounds {
+    (
+        acc.0.union(Box3 {
+            min: r.min,
+            max: r.max,
+        }),
+        acc.1.grow(r.centroid()),
+    )
+}
+
+/// A node of the temporary tree above the flat subtrees.
 enum Temp {
-    Leaf {
-        bounds: Aabb,
-        first: u32,
-        count: u32,
-    },
+    /// A subtree in its final layout (root first, children pairs after), with interior
+    /// nodes' child indices relative to the subtree's first node.
+    Flat(Vec<BvhNode>),
     Interior {
         bounds: Aabb,
         children: Box<[Temp; 2]>,
@@ -29,39 +113,48 @@ pub fn build(bounds: &[Aabb], options: &BuildOptions) -> Bvh {
         return Bvh::default();
     }
     use rayon::prelude::*;
-    let centroids: Vec<Vec3> = bounds
+    let mut refs: Vec<PrimRef> = bounds
         .par_iter()
-        .map(|b| if b.is_empty() { Vec3::ZERO } else { b.center() })
+        .enumerate()
+        .map(|(i, b)| PrimRef {
+            min: b.min.into(),
+            max: b.max.into(),
+            index: i as u32,
+        })
         .collect();
-    let mut indices: Vec<u32> = (0..bounds.len() as u32).collect();
-    let ctx = Context {
-        bounds,
-        centroids: &centroids,
-        options,
-    };
-    let (root_bounds, root_centroids) = range_bounds(&ctx, &indices);
-    let root = ctx.node(&mut indices, 0, 0, root_bounds, root_centroids);
+    let ctx = Context { options };
+    let root_bounds = range_bounds(&refs);
+    let root = ctx.node(&mut refs, 0, 0, root_bounds);
     let mut nodes = Vec::with_capacity(2 * bounds.len());
     nodes.push(BvhNode::default());
-    flatten(&root, 0, &mut nodes);
+    flatten(root, 0, &mut nodes);
+    let indices = refs.par_iter().map(|r| r.index).collect();
     Bvh { nodes, indices }
 }
 
 /// Write `node` at `slot`, its children as an adjacent pair after everything so far.
-fn flatten(node: &Temp, slot: usize, nodes: &mut Vec<BvhNode>) {
+fn flatten(node: Temp, slot: usize, nodes: &mut Vec<BvhNode>) {
     match node {
-        Temp::Leaf {
-            bounds,
-            first,
-            count,
-        } => nodes[slot] = flat_node(bounds, *first, *count),
+        Temp::Flat(sub) => {
+            // sub[0] goes to `slot`, sub[i] for i >= 1 to base + i - 1.
+            let base = nodes.len() as u32;
+            let place = |mut n: BvhNode| {
+                if n.prim_count == 0 {
+                    n.left_first += base - 1;
+                }
+                n
+            };
+            nodes[slot] = place(sub[0]);
+            nodes.extend(sub[1..].iter().map(|&n| place(n)));
+        }
         Temp::Interior { bounds, children } => {
             let left = nodes.len();
             nodes.push(BvhNode::default());
             nodes.push(BvhNode::default());
-            nodes[slot] = flat_node(bounds, left as u32, 0);
-            flatten(&children[0], left, nodes);
-            flatten(&children[1], left + 1, nodes);
+            nodes[slot] = flat_node(&bounds, left as u32, 0);
+            let [l, r] = *children;
+            flatten(l, left, nodes);
+            flatten(r, left + 1, nodes);
         }
     }
 }
@@ -81,39 +174,26 @@ fn flat_node(b: &Aabb, left_first: u32, prim_count: u32) -> BvhNode {
 }
 
 struct Context<'a> {
-    bounds: &'a [Aabb],
-    centroids: &'a [Vec3],
     options: &'a BuildOptions,
 }
 
 /// The per-bin sums of a binned SAH pass.
 #[derive(Clone, Copy)]
 struct Bin {
-    bounds: Aabb,
+    bounds: Box3,
     count: u32,
 }
 
-/// Node sizes from which binning runs in parallel chunks.
-const PARALLEL_BINNING: usize = 16384;
-
 /// The bounds and centroid bounds of some primitives.
-fn range_bounds(ctx: &Context, indices: &[u32]) -> (Aabb, Aabb) {
-    let fold = |idx: &[u32]| {
-        idx.iter().fold((Aabb::EMPTY, Aabb::EMPTY), |(b, c), &i| {
-            (
-                b.union(ctx.bounds[i as usize]),
-                c.grow(ctx.centroids[i as usize]),
-            )
-        })
-    };
-    if indices.len() < PARALLEL_BINNING {
-        return fold(indices);
+fn range_bounds(refs: &[PrimRef]) -> RangeBounds {
+    let fold = |chunk: &[PrimRef]| chunk.iter().fold(NO_BOUNDS, add_bounds);
+    if refs.len() < PARALLEL_BINNING {
+        return fold(refs);
     }
     use rayon::prelude::*;
-    indices.par_chunks(PARALLEL_BINNING / 4).map(fold).reduce(
-        || (Aabb::EMPTY, Aabb::EMPTY),
-        |a, b| (a.0.union(b.0), a.1.union(b.1)),
-    )
+    refs.par_chunks(PARALLEL_BINNING / 4)
+        .map(fold)
+        .reduce(|| NO_BOUNDS, join_bounds)
 }
 
 /// Per-axis bins of a binned SAH pass over `B` bins.
@@ -125,7 +205,7 @@ struct Bins<const B: usize> {
 impl<const B: usize> Bins<B> {
     fn new() -> Self {
         let empty = Bin {
-            bounds: Aabb::EMPTY,
+            bounds: Box3::EMPTY,
             count: 0,
         };
         Self {
@@ -133,11 +213,13 @@ impl<const B: usize> Bins<B> {
         }
     }
 
-    fn add(&mut self, ctx: &Context, indices: &[u32], min: Vec3, scale: Vec3) {
-        for &i in indices {
-            let c = ctx.centroids[i as usize];
-            let b = ctx.bounds[i as usize];
-            let k = ((c - min) * scale).as_uvec3();
+    fn add(&mut self, refs: &[PrimRef], min: Vec3A, scale: Vec3A) {
+        for r in refs {
+            let b = Box3 {
+                min: r.min,
+                max: r.max,
+            };
+            let k = ((r.centroid() - min) * scale).as_uvec3();
             for axis in 0..3 {
                 let bin = &mut self.bins[axis][(k[axis] as usize).min(B - 1)];
                 bin.bounds = bin.bounds.union(b);
@@ -158,7 +240,7 @@ impl<const B: usize> Bins<B> {
     }
 
     /// The cheapest plane: (cost, axis, first bin on the right).
-    fn best(&self, extent: Vec3) -> Option<(f32, usize, usize)> {
+    fn best(&self, extent: Vec3A) -> Option<(f32, usize, usize)> {
         let mut best: Option<(f32, usize, usize)> = None;
         let mut right_area = [0.0f32; B];
         let mut right_count = [0u32; B];
@@ -168,7 +250,7 @@ impl<const B: usize> Bins<B> {
             }
             let bins = &self.bins[axis];
             // Sweep from the right: right_*[k] covers bins k.. .
-            let mut acc = Aabb::EMPTY;
+            let mut acc = Box3::EMPTY;
             let mut count = 0;
             for k in (1..B).rev() {
                 acc = acc.union(bins[k].bounds);
@@ -176,7 +258,7 @@ impl<const B: usize> Bins<B> {
                 right_area[k] = acc.half_area();
                 right_count[k] = count;
             }
-            let mut acc = Aabb::EMPTY;
+            let mut acc = Box3::EMPTY;
             let mut count = 0;
             for k in 1..B {
                 acc = acc.union(bins[k - 1].bounds);
@@ -194,26 +276,66 @@ impl<const B: usize> Bins<B> {
     }
 }
 
+/// How a range divides: the size of the left part and both parts' bounds.
+type Split = (usize, [RangeBounds; 2]);
+
 impl Context<'_> {
-    /// Build the subtree over `indices` (with their bounds and centroid bounds), which
+    /// Build the subtree over `refs` (with their bounds and centroid bounds), which
     /// start at leaf slot `offset`.
-    fn node(
+    fn node(&self, refs: &mut [PrimRef], offset: u32, depth: u32, bounds: RangeBounds) -> Temp {
+        let n = refs.len();
+        if n < PARALLEL_THRESHOLD {
+            let mut sub = vec![BvhNode::default()];
+            self.node_flat(refs, offset, depth, bounds, 0, &mut sub);
+            return Temp::Flat(sub);
+        }
+        let Some((mid, [lb, rb])) = self.split(refs, depth, &bounds) else {
+            let mut sub = vec![BvhNode::default()];
+            self.node_flat(refs, offset, depth, bounds, 0, &mut sub);
+            return Temp::Flat(sub);
+        };
+        let (left, right) = refs.split_at_mut(mid);
+        let right_offset = offset + mid as u32;
+        let children = rayon::join(
+            || self.node(left, offset, depth + 1, lb),
+            || self.node(right, right_offset, depth + 1, rb),
+        );
+        Temp::Interior {
+            bounds: bounds.0.aabb(),
+            children: Box::new([children.0, children.1]),
+        }
+    }
+
+    /// Build the subtree over `refs` sequentially into `out`, its root at `slot`.
+    fn node_flat(
         &self,
-        indices: &mut [u32],
+        refs: &mut [PrimRef],
         offset: u32,
         depth: u32,
-        bounds: Aabb,
-        centroid_bounds: Aabb,
-    ) -> Temp {
-        let n = indices.len();
-        let leaf = || Temp::Leaf {
-            bounds,
-            first: offset,
-            count: n as u32,
+        bounds: RangeBounds,
+        slot: usize,
+        out: &mut Vec<BvhNode>,
+    ) {
+        let aabb = bounds.0.aabb();
+        let Some((mid, [lb, rb])) = self.split(refs, depth, &bounds) else {
+            out[slot] = flat_node(&aabb, offset, refs.len() as u32);
+            return;
         };
+        let left = out.len();
+        out.push(BvhNode::default());
+        out.push(BvhNode::default());
+        out[slot] = flat_node(&aabb, left as u32, 0);
+        let (l, r) = refs.split_at_mut(mid);
+        self.node_flat(l, offset, depth + 1, lb, left, out);
+        self.node_flat(r, offset + mid as u32, depth + 1, rb, left + 1, out);
+    }
+
+    /// Divide `refs` for two children, or `None` when they stay one leaf.
+    fn split(&self, refs: &mut [PrimRef], depth: u32, bounds: &RangeBounds) -> Option<Split> {
+        let n = refs.len();
         let max_leaf = self.options.max_leaf_size.max(1) as usize;
         if n <= 1 || depth >= self.options.max_depth {
-            return leaf();
+            return None;
         }
         // Near the depth bound, split evenly so that leaves stay small: a balanced
         // subtree over n primitives needs ceil(log2(n / max_leaf)) more levels.
@@ -221,55 +343,30 @@ impl Context<'_> {
             .next_power_of_two()
             .trailing_zeros();
         let balanced = depth + levels_needed + 1 >= self.options.max_depth;
-        let split = match self.options.method {
-            _ if balanced && n > max_leaf => Some(self.median_split(indices, &centroid_bounds)),
-            SplitMethod::Sah => self.sah_split(indices, &bounds, &centroid_bounds),
-            SplitMethod::Median => {
-                if n <= max_leaf {
-                    None
-                } else {
-                    Some(self.median_split(indices, &centroid_bounds))
-                }
+        let mid = if self.options.method == SplitMethod::Sah && !(balanced && n > max_leaf) {
+            if let Some(split) = self.sah_split(refs, &bounds.0, &bounds.1) {
+                return Some(split);
             }
-        };
-        let mid = match split {
-            Some(mid) => mid,
-            None if n <= max_leaf => return leaf(),
+            if n <= max_leaf {
+                return None;
+            }
             // Too many for a leaf but no useful plane (e.g. equal centroids): halve.
-            None => n / 2,
-        };
-        let (left, right) = indices.split_at_mut(mid);
-        let right_offset = offset + mid as u32;
-        let children = if n >= PARALLEL_THRESHOLD {
-            rayon::join(
-                || {
-                    let (b, c) = range_bounds(self, left);
-                    self.node(left, offset, depth + 1, b, c)
-                },
-                || {
-                    let (b, c) = range_bounds(self, right);
-                    self.node(right, right_offset, depth + 1, b, c)
-                },
-            )
+            n / 2
         } else {
-            let (lb, lc) = range_bounds(self, left);
-            let (rb, rc) = range_bounds(self, right);
-            (
-                self.node(left, offset, depth + 1, lb, lc),
-                self.node(right, right_offset, depth + 1, rb, rc),
-            )
+            if n <= max_leaf {
+                return None;
+            }
+            median_split(refs, &bounds.1)
         };
-        Temp::Interior {
-            bounds,
-            children: Box::new([children.0, children.1]),
-        }
+        let (l, r) = refs.split_at(mid);
+        Some((mid, [range_bounds(l), range_bounds(r)]))
     }
 
-    /// Find the cheapest binned SAH plane and partition `indices` by it. Returns the
-    /// size of the left part, or `None` when keeping a leaf is cheaper (or nothing
-    /// splits). Small nodes use fewer bins than `options.bins`.
-    fn sah_split(&self, indices: &mut [u32], bounds: &Aabb, centroids: &Aabb) -> Option<usize> {
-        let n = indices.len();
+    /// Find the cheapest binned SAH plane and partition `refs` by it. Returns `None`
+    /// when keeping a leaf is cheaper (or nothing splits). Small nodes use fewer bins
+    /// than `options.bins`.
+    fn sah_split(&self, refs: &mut [PrimRef], bounds: &Box3, centroids: &Box3) -> Option<Split> {
+        let n = refs.len();
         let bins = if n < 64 {
             8
         } else if n < 1024 {
@@ -278,38 +375,37 @@ impl Context<'_> {
             self.options.bins.clamp(8, 32)
         };
         match bins {
-            ..=8 => self.sah_split_with::<8>(indices, bounds, centroids),
-            9..=16 => self.sah_split_with::<16>(indices, bounds, centroids),
-            _ => self.sah_split_with::<32>(indices, bounds, centroids),
+            ..=8 => self.sah_split_with::<8>(refs, bounds, centroids),
+            9..=16 => self.sah_split_with::<16>(refs, bounds, centroids),
+            _ => self.sah_split_with::<32>(refs, bounds, centroids),
         }
     }
 
     fn sah_split_with<const B: usize>(
         &self,
-        indices: &mut [u32],
-        bounds: &Aabb,
-        centroids: &Aabb,
-    ) -> Option<usize> {
-        let n = indices.len();
+        refs: &mut [PrimRef],
+        bounds: &Box3,
+        centroids: &Box3,
+    ) -> Option<Split> {
+        let n = refs.len();
         let extent = centroids.max - centroids.min;
-        let scale = Vec3::select(
-            extent.cmpgt(Vec3::ZERO),
-            Vec3::splat(B as f32) / extent,
-            Vec3::ZERO,
+        let scale = Vec3A::select(
+            extent.cmpgt(Vec3A::ZERO),
+            Vec3A::splat(B as f32) / extent,
+            Vec3A::ZERO,
         );
         let bins = if n >= PARALLEL_BINNING {
             use rayon::prelude::*;
-            indices
-                .par_chunks(PARALLEL_BINNING / 4)
+            refs.par_chunks(PARALLEL_BINNING / 4)
                 .map(|chunk| {
                     let mut b = Bins::<B>::new();
-                    b.add(self, chunk, centroids.min, scale);
+                    b.add(chunk, centroids.min, scale);
                     b
                 })
                 .reduce(Bins::<B>::new, |a, b| a.merge(&b))
         } else {
             let mut b = Bins::<B>::new();
-            b.add(self, indices, centroids.min, scale);
+            b.add(refs, centroids.min, scale);
             b
         };
         let (cost, axis, split_bin) = bins.best(extent)?;
@@ -321,41 +417,47 @@ impl Context<'_> {
         }
         let min = centroids.min[axis];
         let s = scale[axis];
-        let mid = partition(indices, |&i| {
-            let k = (((self.centroids[i as usize][axis] - min) * s) as usize).min(B - 1);
+        let (mid, parts) = partition(refs, |r| {
+            let k = (((r.centroid()[axis] - min) * s) as usize).min(B - 1);
             k < split_bin
         });
-        (mid > 0 && mid < n).then_some(mid)
-    }
-
-    /// Split at the median primitive along the longest centroid axis.
-    fn median_split(&self, indices: &mut [u32], centroids: &Aabb) -> usize {
-        let extent = centroids.max - centroids.min;
-        let axis = if extent.x >= extent.y && extent.x >= extent.z {
-            0
-        } else if extent.y >= extent.z {
-            1
-        } else {
-            2
-        };
-        let mid = indices.len() / 2;
-        indices.select_nth_unstable_by(mid, |&a, &b| {
-            self.centroids[a as usize][axis].total_cmp(&self.centroids[b as usize][axis])
-        });
-        mid
+        (mid > 0 && mid < n).then_some((mid, parts))
     }
 }
 
-/// Move the elements for which `pred` holds to the front; returns how many there are.
-fn partition<T>(items: &mut [T], pred: impl Fn(&T) -> bool) -> usize {
+/// Split at the median primitive along the longest centroid axis.
+fn median_split(refs: &mut [PrimRef], centroids: &Box3) -> usize {
+    let extent = centroids.max - centroids.min;
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    let mid = refs.len() / 2;
+    refs.select_nth_unstable_by(mid, |a, b| {
+        a.centroid()[axis].total_cmp(&b.centroid()[axis])
+    });
+    mid
+}
+
+/// Move the references for which `left` holds to the front, gathering both parts'
+/// bounds on the way; returns how many went left.
+fn partition(refs: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> Split {
     let mut mid = 0;
-    for j in 0..items.len() {
-        if pred(&items[j]) {
-            items.swap(mid, j);
+    let mut parts = [NO_BOUNDS; 2];
+    for j in 0..refs.len() {
+        let r = refs[j];
+        if left(&r) {
+            parts[0] = add_bounds(parts[0], &r);
+            refs.swap(mid, j);
             mid += 1;
+        } else {
+            parts[1] = add_bounds(parts[1], &r);
         }
     }
-    mid
+    (mid, parts)
 }
 
 #[cfg(test)]
