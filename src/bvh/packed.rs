@@ -41,6 +41,24 @@ fn step_up(h: f16) -> f16 {
     }
 }
 
+/// `xs` in half precision, each rounded down (`up` false) or up: what [`f16_down`] or
+/// [`f16_up`] give, converted a slice at a time.
+fn round_slice(xs: &[f32], up: bool) -> Vec<f16> {
+    use half::slice::HalfFloatSliceExt;
+    let mut h = vec![f16::ZERO; xs.len()];
+    h.convert_from_f32_slice(xs);
+    let mut back = vec![0.0f32; xs.len()];
+    h.convert_to_f32_slice(&mut back);
+    for ((h, &b), &x) in h.iter_mut().zip(&back).zip(xs) {
+        if up && b < x {
+            *h = step_up(*h);
+        } else if !up && b > x {
+            *h = step_down(*h);
+        }
+    }
+    h
+}
+
 /// Two f16s in one word, the first in the low half (as WGSL's `pack2x16float`).
 fn pair(a: f16, b: f16) -> u32 {
     a.to_bits() as u32 | (b.to_bits() as u32) << 16
@@ -63,17 +81,20 @@ fn child_ref(node: &BvhNode, packed_index: u32) -> Option<u32> {
 /// triangle indices are kept). Appends to `out` and returns the packed root's index, or
 /// `None` when a leaf is too large or a triangle index too high for a packed reference.
 pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u32> {
-    // Every node's box in half precision, rounded outwards (in parallel: it is most of
-    // the work).
-    use rayon::prelude::*;
-    let halves: Vec<([f16; 3], [f16; 3])> = nodes
-        .par_iter()
-        .map(|n| (n.aabb_min.map(f16_down), n.aabb_max.map(f16_up)))
-        .collect();
+    // Every node's box in half precision, rounded outwards (SIMD conversions: this is
+    // most of the work).
+    let lo = round_slice(
+        &nodes.iter().flat_map(|n| n.aabb_min).collect::<Vec<_>>(),
+        false,
+    );
+    let hi = round_slice(
+        &nodes.iter().flat_map(|n| n.aabb_max).collect::<Vec<_>>(),
+        true,
+    );
     let node_for = |children: [u32; 2], refs: [u32; 2]| {
-        let [a, b] = children.map(|c| &halves[c as usize]);
-        let lo = |k: usize| pair(a.0[k], b.0[k]);
-        let hi = |k: usize| pair(a.1[k], b.1[k]);
+        let [a, b] = children.map(|c| 3 * c as usize);
+        let lo = |k: usize| pair(lo[a + k], lo[b + k]);
+        let hi = |k: usize| pair(hi[a + k], hi[b + k]);
         PackedNode {
             bounds_a: [lo(0), lo(1), lo(2), hi(0)],
             bounds_b_children: [hi(1), hi(2), refs[0], refs[1]],
@@ -133,6 +154,20 @@ pub fn unpack_boxes(n: &PackedNode) -> [([f32; 3], [f32; 3]); 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn slice_rounding_matches_the_scalar_one() {
+        let xs: Vec<f32> = (0..2000)
+            .map(|i| (i as f32 - 1000.0) * 0.0137 + (i % 7) as f32 * 1e-5)
+            .chain([0.0, -0.0, 1e-8, -1e-8, 65504.0, 70000.0, -70000.0])
+            .collect();
+        let down = round_slice(&xs, false);
+        let up = round_slice(&xs, true);
+        for (k, &x) in xs.iter().enumerate() {
+            assert_eq!(down[k].to_f32(), f16_down(x).to_f32(), "{x}");
+            assert_eq!(up[k].to_f32(), f16_up(x).to_f32(), "{x}");
+        }
+    }
 
     #[test]
     fn rounding_goes_outwards() {
