@@ -285,14 +285,10 @@ impl Context<'_> {
     fn node(&self, refs: &mut [PrimRef], offset: u32, depth: u32, bounds: RangeBounds) -> Temp {
         let n = refs.len();
         if n < PARALLEL_THRESHOLD {
-            let mut sub = vec![BvhNode::default()];
-            self.node_flat(refs, offset, depth, bounds, 0, &mut sub);
-            return Temp::Flat(sub);
+            return Temp::Flat(self.flat(refs, offset, depth, bounds));
         }
         let Some((mid, [lb, rb])) = self.split(refs, depth, &bounds) else {
-            let mut sub = vec![BvhNode::default()];
-            self.node_flat(refs, offset, depth, bounds, 0, &mut sub);
-            return Temp::Flat(sub);
+            return Temp::Flat(self.flat(refs, offset, depth, bounds));
         };
         let (left, right) = refs.split_at_mut(mid);
         let right_offset = offset + mid as u32;
@@ -304,6 +300,20 @@ impl Context<'_> {
             bounds: bounds.0.aabb(),
             children: Box::new([children.0, children.1]),
         }
+    }
+
+    /// Build the subtree over `refs` sequentially in its final layout.
+    fn flat(
+        &self,
+        refs: &mut [PrimRef],
+        offset: u32,
+        depth: u32,
+        bounds: RangeBounds,
+    ) -> Vec<BvhNode> {
+        let mut sub = Vec::with_capacity(2 * refs.len());
+        sub.push(BvhNode::default());
+        self.node_flat(refs, offset, depth, bounds, 0, &mut sub);
+        sub
     }
 
     /// Build the subtree over `refs` sequentially into `out`, its root at `slot`.

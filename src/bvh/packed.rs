@@ -41,22 +41,31 @@ fn step_up(h: f16) -> f16 {
     }
 }
 
-/// `xs` in half precision, each rounded down (`up` false) or up: what [`f16_down`] or
-/// [`f16_up`] give, converted a slice at a time.
-fn round_slice(xs: &[f32], up: bool) -> Vec<f16> {
+/// The three coordinates `corner` picks from every node, in half precision and rounded
+/// down (`up` false) or up: what [`f16_down`] or [`f16_up`] give, converted with SIMD a
+/// block at a time.
+fn round_corners(nodes: &[BvhNode], corner: fn(&BvhNode) -> [f32; 3], up: bool) -> Vec<f16> {
     use half::slice::HalfFloatSliceExt;
-    let mut h = vec![f16::ZERO; xs.len()];
-    h.convert_from_f32_slice(xs);
-    let mut back = vec![0.0f32; xs.len()];
-    h.convert_to_f32_slice(&mut back);
-    for ((h, &b), &x) in h.iter_mut().zip(&back).zip(xs) {
-        if up && b < x {
-            *h = step_up(*h);
-        } else if !up && b > x {
-            *h = step_down(*h);
+    const BLOCK: usize = 256;
+    let mut out = vec![f16::ZERO; 3 * nodes.len()];
+    let (mut xs, mut back) = ([0.0f32; 3 * BLOCK], [0.0f32; 3 * BLOCK]);
+    for (block, h) in nodes.chunks(BLOCK).zip(out.chunks_mut(3 * BLOCK)) {
+        let xs = &mut xs[..h.len()];
+        for (x, n) in xs.chunks_exact_mut(3).zip(block) {
+            x.copy_from_slice(&corner(n));
+        }
+        h.convert_from_f32_slice(xs);
+        let back = &mut back[..h.len()];
+        h.convert_to_f32_slice(back);
+        for ((h, &b), &x) in h.iter_mut().zip(back.iter()).zip(xs.iter()) {
+            if up && b < x {
+                *h = step_up(*h);
+            } else if !up && b > x {
+                *h = step_down(*h);
+            }
         }
     }
-    h
+    out
 }
 
 /// Two f16s in one word, the first in the low half (as WGSL's `pack2x16float`).
@@ -83,14 +92,8 @@ fn child_ref(node: &BvhNode, packed_index: u32) -> Option<u32> {
 pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u32> {
     // Every node's box in half precision, rounded outwards (SIMD conversions: this is
     // most of the work).
-    let lo = round_slice(
-        &nodes.iter().flat_map(|n| n.aabb_min).collect::<Vec<_>>(),
-        false,
-    );
-    let hi = round_slice(
-        &nodes.iter().flat_map(|n| n.aabb_max).collect::<Vec<_>>(),
-        true,
-    );
+    let lo = round_corners(nodes, |n| n.aabb_min, false);
+    let hi = round_corners(nodes, |n| n.aabb_max, true);
     let node_for = |children: [u32; 2], refs: [u32; 2]| {
         let [a, b] = children.map(|c| 3 * c as usize);
         let lo = |k: usize| pair(lo[a + k], lo[b + k]);
@@ -157,15 +160,25 @@ mod tests {
 
     #[test]
     fn slice_rounding_matches_the_scalar_one() {
-        let xs: Vec<f32> = (0..2000)
+        let xs: Vec<f32> = (0..2002)
             .map(|i| (i as f32 - 1000.0) * 0.0137 + (i % 7) as f32 * 1e-5)
-            .chain([0.0, -0.0, 1e-8, -1e-8, 65504.0, 70000.0, -70000.0])
+            .chain([0.0, -0.0, 1e-8, -1e-8, 65504.0, 70000.0, -70000.0, 1.0])
             .collect();
-        let down = round_slice(&xs, false);
-        let up = round_slice(&xs, true);
+        let nodes: Vec<BvhNode> = xs
+            .chunks_exact(3)
+            .map(|c| BvhNode {
+                aabb_min: [c[0], c[1], c[2]],
+                aabb_max: [c[2], c[0], c[1]],
+                ..Default::default()
+            })
+            .collect();
+        let down = round_corners(&nodes, |n| n.aabb_min, false);
+        let up = round_corners(&nodes, |n| n.aabb_max, true);
+        let maxs: Vec<f32> = nodes.iter().flat_map(|n| n.aabb_max).collect();
+        assert_eq!(down.len(), xs.len());
         for (k, &x) in xs.iter().enumerate() {
             assert_eq!(down[k].to_f32(), f16_down(x).to_f32(), "{x}");
-            assert_eq!(up[k].to_f32(), f16_up(x).to_f32(), "{x}");
+            assert_eq!(up[k].to_f32(), f16_up(maxs[k]).to_f32(), "{}", maxs[k]);
         }
     }
 
