@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # strahl next to its peers on the canonical scene (../shared/peers/SCENE.md), in one run:
-# the peers' benchmark (Embree, Mitsuba, POV-Ray; ../shared/peers/run_all.sh), then
-# `strahl bench` on both meshes and both backends, RUNS times interleaved, then one table
-# of medians with every row's ratio to Embree rtcIntersect1 (medium BVH).
+# RUNS rounds, each the peers' benchmark once (Embree, Mitsuba, POV-Ray;
+# ../shared/peers/run_all.sh --runs 1) followed by `strahl bench` on both meshes and both
+# backends, so that a machine whose speed drifts during the run (shared VMs do) affects
+# every renderer alike; then one table of medians over the rounds with every row's ratio
+# to Embree rtcIntersect1 (medium BVH).
 #   benches/compare_peers.sh [RUNS]      (default 3; needs ../shared and a release build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,27 +14,33 @@ SHARED="$(cd .. && pwd)/shared"
 OUT=/tmp/strahl-peers
 mkdir -p "$OUT"
 cargo build --release --quiet
-bash "$SHARED/peers/run_all.sh" --runs "$RUNS" --no-validate > "$OUT/peers.md" 2> "$OUT/peers.log"
 : > "$OUT/strahl.jsonl"
 for r in $(seq 1 "$RUNS"); do
+  bash "$SHARED/peers/run_all.sh" --runs 1 --no-validate > "$OUT/peers.$r.md" 2> "$OUT/peers.$r.log"
   for mesh in bunny dragon; do
     ./target/release/strahl bench "$SHARED/bench/$mesh.toml" --backend both --frames 5 --json >> "$OUT/strahl.jsonl"
   done
 done
-python3 - "$OUT/peers.md" "$OUT/strahl.jsonl" "$SHARED/peers/RESULTS.md" <<'PY'
+python3 - "$OUT/strahl.jsonl" "$OUT"/peers.*.md <<'PY'
 import json, statistics, sys
-peers = {}
-for line in open(sys.argv[1]):
-    cells = [c.strip() for c in line.strip().strip('|').split('|')]
-    if len(cells) == 11 and cells[0] in ('bunny', 'dragon'):
-        mesh, peer, variant = cells[0], cells[1], cells[2]
-        peers[(mesh, peer, variant)] = dict(build=float(cells[4]), render=float(cells[6]), mrays=float(cells[9]))
-rows = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
+from collections import defaultdict
+peers = defaultdict(lambda: defaultdict(list))
+for path in sys.argv[2:]:
+    for line in open(path):
+        cells = [c.strip() for c in line.strip().strip('|').split('|')]
+        if len(cells) == 11 and cells[0] in ('bunny', 'dragon'):
+            mesh, peer, variant = cells[0], cells[1], cells[2]
+            row = peers[(mesh, peer, variant)]
+            row['build'].append(float(cells[4]))
+            row['render'].append(float(cells[6]))
+            row['mrays'].append(float(cells[9]))
+peers = {k: {f: statistics.median(v) for f, v in row.items()} | {'runs': len(row['mrays'])}
+         for k, row in peers.items()}
+rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 print("| mesh | renderer | variant | build s | render s | Mrays/s | x Embree rtcIntersect1 |")
 print("|---|---|---|---:|---:|---:|---:|")
 for mesh in ('bunny', 'dragon'):
     ref = peers.get((mesh, 'embree', 'rtcIntersect1, medium BVH'))
-    line = []
     for backend in ('gpu', 'cpu'):
         sel = [r for r in rows if mesh in r['scene'] and r['backend'] == backend]
         if not sel:
@@ -47,5 +55,5 @@ for mesh in ('bunny', 'dragon'):
         if pm != mesh:
             continue
         ratio = v['mrays'] / ref['mrays'] if ref else float('nan')
-        print(f"| {mesh} | {peer} | {variant} | {v['build']:.3f} | {v['render']:.3f} | {v['mrays']:.1f} | {ratio:.2f} |")
+        print(f"| {mesh} | {peer} | {variant}, {v['runs']} runs | {v['build']:.3f} | {v['render']:.3f} | {v['mrays']:.1f} | {ratio:.2f} |")
 PY

@@ -202,7 +202,9 @@ impl SceneBuffers {
         for blas in &blases {
             let base = out.nodes.len() as u32;
             blas_root.push(base);
-            out.nodes.extend(blas.bvh.nodes.iter().map(|n| {
+            // In parallel: most of the time is the first touch of the new pages.
+            use rayon::prelude::*;
+            out.nodes.par_extend(blas.bvh.nodes.par_iter().map(|n| {
                 let mut n = *n;
                 n.left_first += if n.is_leaf() { blas.tri_offset } else { base };
                 n
