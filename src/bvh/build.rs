@@ -62,8 +62,12 @@ impl Box3 {
         }
     }
 
+    /// As [`Aabb::half_area`] (the same operations in the same order), in SIMD lanes:
+    /// the build's boxes are either empty on every axis or on none.
     fn half_area(&self) -> f32 {
-        self.aabb().half_area()
+        let d = (self.max - self.min).max(Vec3A::ZERO);
+        let p = d * Vec3A::new(d.y, d.z, d.x);
+        p.x + p.y + p.z
     }
 
     fn aabb(&self) -> Aabb {
