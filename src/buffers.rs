@@ -235,12 +235,10 @@ impl SceneBuffers {
             let bounds = bvh::node_box(&out.nodes[root as usize]);
             let extent = bounds.min.abs().max(bounds.max.abs()).max_element();
             if extent <= 60000.0 {
-                if let Some(packed_root) =
-                    bvh::packed::pack(&out.nodes, root, &mut out.packed_nodes)
-                {
-                    out.packed_root = packed_root;
-                } else {
-                    out.packed_nodes.clear();
+                let range = root as usize..root as usize + blases[b].bvh.nodes.len();
+                if let Some(packed) = bvh::packed::pack(&out.nodes, range) {
+                    out.packed_nodes = packed;
+                    out.packed_root = 0;
                 }
             }
         }

@@ -86,16 +86,19 @@ fn child_ref(node: &BvhNode, packed_index: u32) -> Option<u32> {
     }
 }
 
-/// Pack the flat BVH under `root` (flat node indices are absolute in `nodes`; leaves'
-/// triangle indices are kept). Appends to `out` and returns the packed root's index, or
-/// `None` when a leaf is too large or a triangle index too high for a packed reference.
-pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u32> {
-    // Every node's box in half precision, rounded outwards (SIMD conversions: this is
-    // most of the work).
-    let lo = round_corners(nodes, |n| n.aabb_min, false);
-    let hi = round_corners(nodes, |n| n.aabb_max, true);
-    let node_for = |children: [u32; 2], refs: [u32; 2]| {
-        let [a, b] = children.map(|c| 3 * c as usize);
+/// Pack the flat BVH whose nodes are `nodes[range]`, its root first (flat node indices
+/// are absolute in `nodes`; leaves' triangle indices are kept). Packed nodes keep the
+/// flat order of the interior nodes, so siblings' packed nodes stay adjacent as in the
+/// flat layout; the root is packed node 0. `None` when a leaf is too large or a triangle
+/// index too high for a packed reference.
+pub fn pack(nodes: &[BvhNode], range: std::ops::Range<usize>) -> Option<Vec<PackedNode>> {
+    let base = range.start;
+    let flat = &nodes[range];
+    // Every node's box in half precision, rounded outwards.
+    let lo = round_corners(flat, |n| n.aabb_min, false);
+    let hi = round_corners(flat, |n| n.aabb_max, true);
+    let node_for = |children: [usize; 2], refs: [u32; 2]| {
+        let [a, b] = children.map(|c| 3 * c);
         let lo = |k: usize| pair(lo[a + k], lo[b + k]);
         let hi = |k: usize| pair(hi[a + k], hi[b + k]);
         PackedNode {
@@ -103,39 +106,35 @@ pub fn pack(nodes: &[BvhNode], root: u32, out: &mut Vec<PackedNode>) -> Option<u
             bounds_b_children: [hi(1), hi(2), refs[0], refs[1]],
         }
     };
-    let root_node = &nodes[root as usize];
-    let packed_root = out.len() as u32;
-    if root_node.is_leaf() {
+    let root = flat.first()?;
+    if root.is_leaf() {
         // A one-leaf BVH: a packed root with the leaf on the left and no right child.
-        let leaf = child_ref(root_node, 0)?;
-        out.push(node_for([root, root], [leaf, PACKED_NONE]));
-        return Some(packed_root);
+        let leaf = child_ref(root, 0)?;
+        return Some(vec![node_for([0, 0], [leaf, PACKED_NONE])]);
     }
-    // Depth-first, each interior node placed before its subtrees (left first).
-    let mut pending = vec![(root, None::<(usize, usize)>)];
-    while let Some((flat, parent_slot)) = pending.pop() {
-        let index = out.len() as u32;
-        if let Some((parent, side)) = parent_slot {
-            set_child(&mut out[parent], side, index);
-        }
-        let n = &nodes[flat as usize];
-        let (l, r) = (n.left_first, n.left_first + 1);
-        let (ln, rn) = (&nodes[l as usize], &nodes[r as usize]);
-        let refs = [child_ref(ln, PACKED_NONE)?, child_ref(rn, PACKED_NONE)?];
-        out.push(node_for([l, r], refs));
-        // Right pushed first so that the left subtree follows its parent directly.
-        if !rn.is_leaf() {
-            pending.push((r, Some((index as usize, 1))));
-        }
-        if !ln.is_leaf() {
-            pending.push((l, Some((index as usize, 0))));
+    // Each interior node's packed index is its rank among the interior nodes; every
+    // leaf must fit a reference.
+    let mut rank = vec![0u32; flat.len()];
+    let mut interior = Vec::with_capacity(flat.len() / 2);
+    for (i, n) in flat.iter().enumerate() {
+        if n.is_leaf() {
+            child_ref(n, 0)?;
+        } else {
+            rank[i] = interior.len() as u32;
+            interior.push(i);
         }
     }
-    Some(packed_root)
-}
-
-fn set_child(node: &mut PackedNode, side: usize, index: u32) {
-    node.bounds_b_children[2 + side] = index;
+    let reference = |c: usize| child_ref(&flat[c], rank[c]).expect("leaves were checked");
+    use rayon::prelude::*;
+    Some(
+        interior
+            .par_iter()
+            .map(|&i| {
+                let l = flat[i].left_first as usize - base;
+                node_for([l, l + 1], [reference(l), reference(l + 1)])
+            })
+            .collect(),
+    )
 }
 
 /// The (left, right) boxes of a packed node as f32.
@@ -221,9 +220,7 @@ mod tests {
             })
             .collect();
         let bvh = crate::bvh::build(&boxes, &Default::default());
-        let mut out = Vec::new();
-        let root = pack(&bvh.nodes, 0, &mut out).unwrap();
-        assert_eq!(root, 0);
+        let out = pack(&bvh.nodes, 0..bvh.nodes.len()).unwrap();
         let interior = bvh.nodes.iter().filter(|n| !n.is_leaf()).count();
         assert_eq!(out.len(), interior);
         // Walk both trees together.
@@ -249,5 +246,12 @@ mod tests {
             }
         }
         assert_eq!(leaves, bvh.nodes.iter().filter(|n| n.is_leaf()).count());
+        // The same BVH after other nodes (as a mesh's after the top level) packs the same.
+        let mut shifted = vec![BvhNode::default()];
+        shifted.extend(bvh.nodes.iter().map(|&n| BvhNode {
+            left_first: n.left_first + u32::from(!n.is_leaf()),
+            ..n
+        }));
+        assert_eq!(pack(&shifted, 1..shifted.len()), Some(out));
     }
 }
