@@ -1,9 +1,9 @@
 //! Top-down BVH construction: binned SAH (parallel over subtrees) or median split.
 //!
-//! The build works on an array of 32-byte primitive references (box and index) that it
-//! partitions in place, so that every pass over a node reads memory front to back; each
-//! partition also gathers the two children's bounds. Subtrees below
-//! [`PARALLEL_THRESHOLD`] primitives are written straight into a flat node array.
+//! The build works on an array of primitive references (box in SIMD lanes and index)
+//! that it partitions in place, so that every pass over a node reads memory front to
+//! back; each partition also gathers the two children's bounds. Subtrees below
+//! [`PARALLEL_THRESHOLD`] primitives are written straight into their final flat layout.
 
 use super::{Aabb, BuildOptions, Bvh, SplitMethod};
 use crate::types::BvhNode;
@@ -62,10 +62,12 @@ impl Box3 {
         }
     }
 
-    /// As [`Aabb::half_area`] (the same operations in the same order), in SIMD lanes:
-    /// the build's boxes are either empty on every axis or on none.
+    /// As [`Aabb::half_area`] (the same operations in the same order), in SIMD lanes.
     fn half_area(&self) -> f32 {
-        let d = (self.max - self.min).max(Vec3A::ZERO);
+        if self.min.cmpgt(self.max).any() {
+            return 0.0;
+        }
+        let d = self.max - self.min;
         let p = d * Vec3A::new(d.y, d.z, d.x);
         p.x + p.y + p.z
     }
