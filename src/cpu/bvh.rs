@@ -349,12 +349,8 @@ pub fn traverse_packed(
     t_max: f32,
     shadow: bool,
 ) -> Trace {
-    // One stack per thread, reused: zeroing a fresh one for every ray costs more than
-    // some whole traversals.
-    thread_local! {
-        static STACK: std::cell::RefCell<[u32; STACK_SIZE]> = const { std::cell::RefCell::new([0; STACK_SIZE]) };
-    }
-    STACK.with_borrow_mut(|stack| traverse_packed_with(scene, origin, dir, t_max, shadow, stack))
+    let mut stack = [0u32; STACK_SIZE];
+    traverse_packed_with(scene, origin, dir, t_max, shadow, &mut stack)
 }
 
 fn traverse_packed_with(
