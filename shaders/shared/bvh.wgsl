@@ -12,25 +12,31 @@ struct Trace {
     transmittance: f32,
 }
 
+// Take a crossing `hit` (before the nearest so far) of a surface of `material`: a
+// closest-hit ray keeps it as its nearest hit; a shadow ray multiplies in the surface's
+// transparency (or is blocked at once when nothing in the scene is transparent) and
+// returns true once fully blocked. Twin: `Trace::cross` in src/cpu/bvh.rs.
+fn cross_surface(result: ptr<function, Trace>, shadow: bool, material: u32, hit: Hit) -> bool {
+    if !shadow {
+        (*result).hit = hit;
+        return false;
+    }
+    if !TRANSPARENT_SHADOWS {
+        (*result).transmittance = 0.0;
+        return true;
+    }
+    (*result).transmittance *= materials[material].transparency;
+    return (*result).transmittance == 0.0;
+}
+
 // Test an analytic object; returns true when a shadow ray is fully blocked.
 fn visit_analytic(index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, result: ptr<function, Trace>) -> bool {
     let obj = objects[index];
     let c = analytic_crossings(obj.kind, obj.flags, to_object_point(obj, origin), to_object_vector(obj, dir));
     for (var i = 0u; i < 4u; i++) {
         let t = c.t[i];
-        if t > 0.0 && t < (*result).hit.t {
-            if shadow {
-                if !TRANSPARENT_SHADOWS {
-                    (*result).transmittance = 0.0;
-                    return true;
-                }
-                (*result).transmittance *= materials[obj.material].transparency;
-                if (*result).transmittance == 0.0 {
-                    return true;
-                }
-            } else {
-                (*result).hit = Hit(t, 0.0, 0.0, index, NO_HIT, c.part[i]);
-            }
+        if t > 0.0 && t < (*result).hit.t && cross_surface(result, shadow, obj.material, Hit(t, 0.0, 0.0, index, NO_HIT, c.part[i])) {
+            return true;
         }
     }
     return false;
@@ -44,19 +50,8 @@ fn visit_packed_leaf(leaf: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result
     for (var k = first; k < first + count; k++) {
         let tri = triangle_at(k);
         let r = intersect_triangle(tri, o, d, (*result).hit.t);
-        if r.x != T_INF {
-            if shadow {
-                if !TRANSPARENT_SHADOWS {
-                    (*result).transmittance = 0.0;
-                    return true;
-                }
-                (*result).transmittance *= materials[tri.material].transparency;
-                if (*result).transmittance == 0.0 {
-                    return true;
-                }
-            } else {
-                (*result).hit = Hit(r.x, r.y, r.z, 0u, k, PART_SURFACE);
-            }
+        if r.x != T_INF && cross_surface(result, shadow, tri.material, Hit(r.x, r.y, r.z, 0u, k, PART_SURFACE)) {
+            return true;
         }
     }
     return false;
@@ -187,20 +182,12 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
             }
         } else if !TWO_LEVEL || blas_sp != NO_HIT {
             for (var k = node.left_first; k < node.left_first + node.prim_count; k++) {
-                let r = intersect_triangle(triangle_at(k), o, d, result.hit.t);
+                let tri = triangle_at(k);
+                let r = intersect_triangle(tri, o, d, result.hit.t);
                 if r.x != T_INF {
-                    if shadow {
-                        if !TRANSPARENT_SHADOWS {
-                            result.transmittance = 0.0;
-                            return result;
-                        }
-                        let m = select(triangle_at(k).material, instance_material, instance_material != NO_MATERIAL);
-                        result.transmittance *= materials[m].transparency;
-                        if result.transmittance == 0.0 {
-                            return result;
-                        }
-                    } else {
-                        result.hit = Hit(r.x, r.y, r.z, instance, k, PART_SURFACE);
+                    let m = select(tri.material, instance_material, instance_material != NO_MATERIAL);
+                    if cross_surface(&result, shadow, m, Hit(r.x, r.y, r.z, instance, k, PART_SURFACE)) {
+                        return result;
                     }
                 }
             }

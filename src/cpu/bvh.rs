@@ -2,7 +2,7 @@
 
 use super::SceneView;
 use super::intersect::*;
-use crate::types::{NO_MATERIAL, OBJECT_MESH, PARAMS_TRANSPARENT_SHADOWS};
+use crate::types::{NO_MATERIAL, OBJECT_MESH};
 use glam::Vec3;
 use glam::Vec4Swizzles as _;
 
@@ -16,6 +16,25 @@ pub struct Trace {
     pub hit: Hit,
     /// Shadow rays: the product of the transparencies of every surface crossed.
     pub transmittance: f32,
+}
+
+impl Trace {
+    /// Take a crossing `hit` (before the nearest so far) of a surface of `material`: a
+    /// closest-hit ray keeps it as its nearest hit; a shadow ray multiplies in the
+    /// surface's transparency (or is blocked at once when nothing in the scene is
+    /// transparent) and returns true once fully blocked. Twin of `cross_surface`.
+    fn cross(&mut self, scene: &SceneView, shadow: bool, material: u32, hit: Hit) -> bool {
+        if !shadow {
+            self.hit = hit;
+            return false;
+        }
+        if !scene.features.transparent_shadows {
+            self.transmittance = 0.0;
+            return true;
+        }
+        self.transmittance *= scene.materials[material as usize].transparency;
+        self.transmittance == 0.0
+    }
 }
 
 /// Test an analytic object; returns true when a shadow ray is fully blocked.
@@ -37,24 +56,16 @@ fn visit_analytic(
     for i in 0..4 {
         let t = c.t[i];
         if t > 0.0 && t < result.hit.t {
-            if shadow {
-                if scene.params.flags & PARAMS_TRANSPARENT_SHADOWS == 0 {
-                    result.transmittance = 0.0;
-                    return true;
-                }
-                result.transmittance *= scene.materials[obj.material as usize].transparency;
-                if result.transmittance == 0.0 {
-                    return true;
-                }
-            } else {
-                result.hit = Hit {
-                    t,
-                    u: 0.0,
-                    v: 0.0,
-                    object: index,
-                    prim: NO_HIT,
-                    part: c.part[i],
-                };
+            let hit = Hit {
+                t,
+                u: 0.0,
+                v: 0.0,
+                object: index,
+                prim: NO_HIT,
+                part: c.part[i],
+            };
+            if result.cross(scene, shadow, obj.material, hit) {
+                return true;
             }
         }
     }
@@ -138,31 +149,24 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
             for k in node.left_first..node.left_first + node.prim_count {
                 let tri = &scene.triangles[k as usize];
                 let r = intersect_triangle(tri, o, d, result.hit.t);
-                if r.x != T_INF {
-                    if shadow {
-                        if p.flags & PARAMS_TRANSPARENT_SHADOWS == 0 {
-                            result.transmittance = 0.0;
-                            return result;
-                        }
-                        let m = if instance_material != NO_MATERIAL {
-                            instance_material
-                        } else {
-                            tri.material
-                        };
-                        result.transmittance *= scene.materials[m as usize].transparency;
-                        if result.transmittance == 0.0 {
-                            return result;
-                        }
-                    } else {
-                        result.hit = Hit {
-                            t: r.x,
-                            u: r.y,
-                            v: r.z,
-                            object: instance,
-                            prim: k,
-                            part: PART_SURFACE,
-                        };
-                    }
+                if r.x == T_INF {
+                    continue;
+                }
+                let m = if instance_material != NO_MATERIAL {
+                    instance_material
+                } else {
+                    tri.material
+                };
+                let hit = Hit {
+                    t: r.x,
+                    u: r.y,
+                    v: r.z,
+                    object: instance,
+                    prim: k,
+                    part: PART_SURFACE,
+                };
+                if result.cross(scene, shadow, m, hit) {
+                    return result;
                 }
             }
         } else {
@@ -206,7 +210,6 @@ pub fn traverse_brute_force(
     t_max: f32,
     shadow: bool,
 ) -> Trace {
-    let p = scene.params;
     let mut result = Trace {
         hit: no_hit(t_max),
         transmittance: 1.0,
@@ -227,29 +230,21 @@ pub fn traverse_brute_force(
             if r.x == T_INF {
                 continue;
             }
-            if shadow {
-                if p.flags & PARAMS_TRANSPARENT_SHADOWS == 0 {
-                    result.transmittance = 0.0;
-                    return result;
-                }
-                let m = if obj.material != NO_MATERIAL {
-                    obj.material
-                } else {
-                    tri.material
-                };
-                result.transmittance *= scene.materials[m as usize].transparency;
-                if result.transmittance == 0.0 {
-                    return result;
-                }
+            let m = if obj.material != NO_MATERIAL {
+                obj.material
             } else {
-                result.hit = Hit {
-                    t: r.x,
-                    u: r.y,
-                    v: r.z,
-                    object: k as u32,
-                    prim: t,
-                    part: PART_SURFACE,
-                };
+                tri.material
+            };
+            let hit = Hit {
+                t: r.x,
+                u: r.y,
+                v: r.z,
+                object: k as u32,
+                prim: t,
+                part: PART_SURFACE,
+            };
+            if result.cross(scene, shadow, m, hit) {
+                return result;
             }
         }
     }
@@ -315,26 +310,19 @@ fn visit_packed_leaf(
     for k in first..first + count {
         let tri = &scene.triangles[k as usize];
         let r = intersect_triangle(tri, o, d, result.hit.t);
-        if r.x != T_INF {
-            if shadow {
-                if !scene.features.transparent_shadows {
-                    result.transmittance = 0.0;
-                    return true;
-                }
-                result.transmittance *= scene.materials[tri.material as usize].transparency;
-                if result.transmittance == 0.0 {
-                    return true;
-                }
-            } else {
-                result.hit = Hit {
-                    t: r.x,
-                    u: r.y,
-                    v: r.z,
-                    object: 0,
-                    prim: k,
-                    part: PART_SURFACE,
-                };
-            }
+        if r.x == T_INF {
+            continue;
+        }
+        let hit = Hit {
+            t: r.x,
+            u: r.y,
+            v: r.z,
+            object: 0,
+            prim: k,
+            part: PART_SURFACE,
+        };
+        if result.cross(scene, shadow, tri.material, hit) {
+            return true;
         }
     }
     false
