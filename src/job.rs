@@ -23,6 +23,24 @@ pub enum BackendChoice {
     Cpu,
 }
 
+impl BackendChoice {
+    /// The GPU this choice renders on: `None` for the CPU, or for `Auto` without an
+    /// adapter (with a warning on standard error).
+    pub fn open_gpu(self) -> Result<Option<GpuContext>> {
+        Ok(match self {
+            BackendChoice::Cpu => None,
+            BackendChoice::Gpu => Some(GpuContext::new()?),
+            BackendChoice::Auto => match GpuContext::new() {
+                Ok(ctx) => Some(ctx),
+                Err(e) => {
+                    eprintln!("warning: {e}; rendering on the CPU");
+                    None
+                }
+            },
+        })
+    }
+}
+
 /// Everything a render needs, with every command-line override applied.
 #[derive(Clone, Debug)]
 pub struct RenderRequest {
@@ -100,17 +118,7 @@ pub fn run(request: &RenderRequest) -> Result<Summary> {
         &scene.sampling,
         request.aovs.any(),
     );
-    let gpu = match request.backend {
-        BackendChoice::Cpu => None,
-        BackendChoice::Gpu => Some(GpuContext::new()?),
-        BackendChoice::Auto => match GpuContext::new() {
-            Ok(ctx) => Some(ctx),
-            Err(e) => {
-                eprintln!("warning: {e}; rendering on the CPU");
-                None
-            }
-        },
-    };
+    let gpu = request.backend.open_gpu()?;
     let (summary, writer) = match &gpu {
         Some(ctx) => {
             let attempt = GpuRenderer::new(ctx, &buffers, &frame, &request.options)

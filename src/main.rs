@@ -470,7 +470,7 @@ fn study_command(args: StudyArgs) -> anyhow::Result<()> {
         seeds: (1..=args.seeds).collect(),
         ..Default::default()
     };
-    let gpu = open_gpu(args.backend)?;
+    let gpu = job::BackendChoice::from(args.backend).open_gpu()?;
     let backend = match &gpu {
         Some(ctx) => render::Backend::Gpu(ctx),
         None => render::Backend::Cpu(Traversal::Bvh),
@@ -484,21 +484,6 @@ fn study_command(args: StudyArgs) -> anyhow::Result<()> {
         start.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-/// The GPU for a backend choice: `None` for the CPU (or `auto` without an adapter).
-fn open_gpu(choice: BackendChoice) -> anyhow::Result<Option<GpuContext>> {
-    Ok(match choice {
-        BackendChoice::Cpu => None,
-        BackendChoice::Gpu => Some(GpuContext::new()?),
-        BackendChoice::Auto => match GpuContext::new() {
-            Ok(ctx) => Some(ctx),
-            Err(e) => {
-                eprintln!("warning: {e}; rendering on the CPU");
-                None
-            }
-        },
-    })
 }
 
 fn assets_command(dir: &std::path::Path) -> anyhow::Result<()> {
