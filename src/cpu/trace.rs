@@ -4,8 +4,8 @@ use super::SceneView;
 use super::camera::{Ray, camera_ray};
 use super::intersect::{NO_HIT, T_INF};
 use super::sampling::sample_offset;
-use super::shade::{RayCounts, offset_origin, shade_local, surface_albedo, surface_at};
-use crate::types::{AovSample, PARAMS_AOVS, Sample, Tile};
+use super::shade::{RayCounts, Surface, offset_origin, shade_local, surface_albedo, surface_at};
+use crate::types::{AovSample, Material, PARAMS_AOVS, Sample, Tile};
 use glam::Vec3;
 
 /// Deep enough for the ray tree of the largest max_depth.
@@ -56,10 +56,7 @@ pub fn trace_radiance(
     };
     let mut count = 1;
     let mut color = Vec3::ZERO;
-    let mut primary_aov = AovSample {
-        depth: -1.0,
-        ..Default::default()
-    };
+    let mut primary_aov = NO_AOV;
     while count > 0 {
         count -= 1;
         let task = tasks[count];
@@ -75,16 +72,7 @@ pub fn trace_radiance(
         let s = surface_at(scene, &ray, &hit);
         let mat = &scene.materials[s.material as usize];
         if scene.features.aovs && task.depth == 0 {
-            let albedo = surface_albedo(scene, &s, mat);
-            primary_aov = AovSample {
-                depth: hit.t,
-                normal_x: s.normal.x,
-                normal_y: s.normal.y,
-                normal_z: s.normal.z,
-                albedo_r: albedo.x,
-                albedo_g: albedo.y,
-                albedo_b: albedo.z,
-            };
+            primary_aov = surface_aov(scene, &s, mat, hit.t);
         }
         let local_weight = 1.0 - mat.reflectivity - mat.transparency;
         if local_weight > 0.0 {
@@ -124,13 +112,35 @@ pub fn trace_radiance(
     (color, primary_aov)
 }
 
+/// The AOVs of a camera ray that hits nothing (depth -1).
+const NO_AOV: AovSample = AovSample {
+    depth: -1.0,
+    normal_x: 0.0,
+    normal_y: 0.0,
+    normal_z: 0.0,
+    albedo_r: 0.0,
+    albedo_g: 0.0,
+    albedo_b: 0.0,
+};
+
+/// The AOVs of a camera ray's first hit, `t` along it, on surface `s`.
+fn surface_aov(scene: &SceneView, s: &Surface, mat: &Material, t: f32) -> AovSample {
+    let albedo = surface_albedo(scene, s, mat);
+    AovSample {
+        depth: t,
+        normal_x: s.normal.x,
+        normal_y: s.normal.y,
+        normal_z: s.normal.z,
+        albedo_r: albedo.x,
+        albedo_g: albedo.y,
+        albedo_b: albedo.z,
+    }
+}
+
 /// The radiance along a camera ray when no secondary ray is traced (`ray_tree` off): the
 /// same as [`trace_radiance`]'s first step. Twin of `trace_primary` in `shaders/trace.wgsl`.
 pub fn trace_primary(scene: &SceneView, ray: Ray, counts: &mut RayCounts) -> (Vec3, AovSample) {
-    let mut aov = AovSample {
-        depth: -1.0,
-        ..Default::default()
-    };
+    let mut aov = NO_AOV;
     let hit = scene.trace(ray.origin, ray.dir, T_INF, false).hit;
     if hit.object == NO_HIT {
         return (Vec3::from(scene.params.background), aov);
@@ -138,16 +148,7 @@ pub fn trace_primary(scene: &SceneView, ray: Ray, counts: &mut RayCounts) -> (Ve
     let s = surface_at(scene, &ray, &hit);
     let mat = &scene.materials[s.material as usize];
     if scene.features.aovs {
-        let albedo = surface_albedo(scene, &s, mat);
-        aov = AovSample {
-            depth: hit.t,
-            normal_x: s.normal.x,
-            normal_y: s.normal.y,
-            normal_z: s.normal.z,
-            albedo_r: albedo.x,
-            albedo_g: albedo.y,
-            albedo_b: albedo.z,
-        };
+        aov = surface_aov(scene, &s, mat, hit.t);
     }
     let local_weight = 1.0 - mat.reflectivity - mat.transparency;
     if local_weight > 0.0 {
