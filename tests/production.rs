@@ -471,44 +471,23 @@ fn the_same_scene_seed_and_backend_give_identical_files() {
 fn diff_reports_and_exits_by_its_threshold() {
     let d = dir("diff");
     let (a, b) = (d.join("a.png"), d.join("b.png"));
-    ok(&[
-        "render",
-        SCENE,
-        "--backend",
-        "cpu",
-        "-q",
-        "--seed",
-        "1",
-        "--sampler",
-        "random",
-        "--spp",
-        "2",
-        "-o",
-        s(&a),
-        SMALL[0],
-        SMALL[1],
-        SMALL[2],
-        SMALL[3],
-    ]);
-    ok(&[
-        "render",
-        SCENE,
-        "--backend",
-        "cpu",
-        "-q",
-        "--seed",
-        "2",
-        "--sampler",
-        "random",
-        "--spp",
-        "2",
-        "-o",
-        s(&b),
-        SMALL[0],
-        SMALL[1],
-        SMALL[2],
-        SMALL[3],
-    ]);
+    for (seed, out) in [("1", &a), ("2", &b)] {
+        let flags = [
+            "--backend",
+            "cpu",
+            "-q",
+            "--seed",
+            seed,
+            "--sampler",
+            "random",
+        ];
+        ok(&[
+            &["render", SCENE, "--spp", "2", "-o", s(out)],
+            &flags[..],
+            &SMALL[..],
+        ]
+        .concat());
+    }
     let same = ok(&["diff", s(&a), s(&a), "--max-rmse", "0"]);
     assert!(String::from_utf8_lossy(&same.stdout).starts_with("rmse 0.000000 psnr inf dB"));
     let differ = strahl(&[

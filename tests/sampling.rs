@@ -281,8 +281,8 @@ fn sampling_flags_override_the_scene_file() {
         image::open(&out).unwrap().to_rgb8().into_raw()
     };
     let base = run(&[], "flags-base.png");
-    let flagged = run(
-        &[
+    let halton = |seed: &'static str| {
+        [
             "--sampler",
             "halton",
             "--spp",
@@ -292,42 +292,14 @@ fn sampling_flags_override_the_scene_file() {
             "--radius",
             "1.5",
             "--seed",
-            "9",
-        ],
-        "flags-halton.png",
-    );
+            seed,
+        ]
+    };
+    let flagged = run(&halton("9"), "flags-halton.png");
     assert_ne!(base, flagged);
-    let reseeded = run(
-        &[
-            "--sampler",
-            "halton",
-            "--spp",
-            "4",
-            "--filter",
-            "mitchell",
-            "--radius",
-            "1.5",
-            "--seed",
-            "10",
-        ],
-        "flags-seed.png",
-    );
+    let reseeded = run(&halton("10"), "flags-seed.png");
     assert_ne!(flagged, reseeded, "--seed changes the image");
-    let again = run(
-        &[
-            "--sampler",
-            "halton",
-            "--spp",
-            "4",
-            "--filter",
-            "mitchell",
-            "--radius",
-            "1.5",
-            "--seed",
-            "9",
-        ],
-        "flags-again.png",
-    );
+    let again = run(&halton("9"), "flags-again.png");
     assert_eq!(flagged, again, "same flags, same image");
     for (flag, value) in [
         ("--sampler", "jitter"),
