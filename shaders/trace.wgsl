@@ -35,6 +35,11 @@ struct RayTask {
     weight: vec3<f32>,
 }
 
+// The rays of the ray tree still to be traced; a private global rather than a local of
+// `trace_radiance` so that it is zeroed once per invocation, not once per sample (see
+// the traversal stack in shared/bvh.wgsl).
+var<private> tasks: array<RayTask, TASK_STACK_SIZE>;
+
 // Snell refraction of unit `dir` at unit normal `n` (facing `dir`'s origin) with
 // eta = n_from / n_to; zero on total internal reflection.
 fn refract_dir(dir: vec3<f32>, n: vec3<f32>, eta: f32) -> vec3<f32> {
@@ -57,7 +62,6 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
     if !RAY_TREE {
         return trace_primary(primary);
     }
-    var tasks: array<RayTask, TASK_STACK_SIZE>;
     tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0));
     var count = 1u;
     var color = vec3<f32>(0.0);

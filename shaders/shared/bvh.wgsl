@@ -5,6 +5,13 @@
 // Deep enough for a top-level BVH of depth 24 above a bottom-level BVH of depth 40.
 const STACK_SIZE: u32 = 64u;
 
+// The traversal stack, at module scope on purpose: naga gives every function-local `var`
+// a zero initializer (WGSL's rule), so a local array is cleared on every call, and
+// llvmpipe pays for that per lane: as a local, a frame's three traversals per pixel ran
+// 20% (bunny) to 30% (dragon) slower. A private global is cleared once per invocation.
+// `traverse` and `traverse_packed` never nest, so they share it.
+var<private> stack: array<u32, STACK_SIZE>;
+
 struct Trace {
     // Closest-hit rays: the nearest hit.
     hit: Hit,
@@ -63,7 +70,6 @@ fn visit_packed_leaf(leaf: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result
 fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trace {
     var result = Trace(no_hit(t_max), 1.0);
     let inv_d = safe_inverse(dir);
-    var stack: array<u32, STACK_SIZE>;
     var sp = 0u;
     var current = params.packed_root;
     loop {
@@ -142,7 +148,6 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
     if box_entry(node_at(0).aabb_min, node_at(0).aabb_max, o, inv_d, result.hit.t) == T_INF {
         return result;
     }
-    var stack: array<u32, STACK_SIZE>;
     var sp = 0u;
     // The stack depth at which the current mesh instance was entered (NO_HIT: in the
     // top level), and that instance.
