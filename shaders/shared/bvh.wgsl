@@ -11,6 +11,11 @@ const STACK_SIZE: u32 = 64u;
 // 20% (bunny) to 30% (dragon) slower. A private global is cleared once per invocation.
 // `traverse` and `traverse_packed` never nest, so they share it.
 var<private> stack: array<u32, STACK_SIZE>;
+// With packed nodes: the distance at which the ray enters each postponed child's box,
+// so that children behind the nearest hit so far are dropped without loading them
+// (+4% bunny, +8% dragon on lavapipe; exact, since a child's box lies inside its
+// parent's). The CPU twin loads and rejects them instead: there the check cost 11-14%.
+var<private> stack_t: array<f32, STACK_SIZE>;
 
 struct Trace {
     // Closest-hit rays: the nearest hit.
@@ -99,6 +104,7 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
                 let left_first = near.x <= near.y;
                 current = select(children.y, children.x, left_first);
                 stack[sp] = select(children.x, children.y, left_first);
+                stack_t[sp] = max(near.x, near.y);
                 sp += 1u;
             } else if hit.x || hit.y {
                 current = select(children.y, children.x, hit.x);
@@ -115,11 +121,21 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
         if visit_packed_leaf(current, origin, dir, shadow, &result) {
             return result;
         }
-        if sp == 0u {
+        // The next postponed child the ray enters before its nearest hit so far.
+        current = PACKED_NONE;
+        loop {
+            if sp == 0u {
+                break;
+            }
+            sp -= 1u;
+            if stack_t[sp] < result.hit.t {
+                current = stack[sp];
+                break;
+            }
+        }
+        if current == PACKED_NONE {
             break;
         }
-        sp -= 1u;
-        current = stack[sp];
     }
     return result;
 }

@@ -329,7 +329,9 @@ fn visit_packed_leaf(
 }
 
 /// [`traverse`] for a scene that is one mesh in world space, over its packed BVH: the
-/// twin of `traverse_packed` in `shaders/shared/bvh.wgsl`.
+/// twin of `traverse_packed` in `shaders/shared/bvh.wgsl`. The shader also drops postponed
+/// children whose boxes start behind the nearest hit before loading them; here loading and
+/// rejecting them is faster, with the same result.
 pub fn traverse_packed(
     scene: &SceneView,
     origin: Vec3,
