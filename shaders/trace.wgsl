@@ -14,7 +14,7 @@
 @group(0) @binding(9) var<storage, read> textures: array<TextureInfo>;
 @group(0) @binding(10) var<storage, read> texels: array<u32>;
 @group(0) @binding(11) var<storage, read_write> samples: array<Sample>;
-// Rays traced: primary, shadow, secondary.
+// Rays traced: [1] shadow, [2] secondary ([0] is unused: the host knows the camera rays).
 @group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 4>;
 // Poisson disk patterns: `table_patterns` sets of `table_points` points in [0, 1)^2.
 @group(0) @binding(13) var<storage, read> sample_table: array<vec2<f32>>;
@@ -152,7 +152,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             aov_samples[base + s] = primary_aov;
         }
     }
-    atomicAdd(&counters[0], tile.sample_count);
+    // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
+    // know are added: every sample traces one camera ray, and without the ray tree there
+    // are no secondary rays.
     atomicAdd(&counters[1], shadow_rays);
-    atomicAdd(&counters[2], secondary_rays);
+    if RAY_TREE {
+        atomicAdd(&counters[2], secondary_rays);
+    }
 }

@@ -415,7 +415,8 @@ impl TileRenderer for GpuRenderer<'_> {
                 bytemuck::cast_slice(&view[..film_bytes as usize]).to_vec();
             let c: &[u32] = bytemuck::cast_slice(&view[film_bytes as usize..counter_end as usize]);
             let counts = DispatchCounts {
-                primary: c[0] as u64,
+                // One camera ray per sample (the shader does not count them).
+                primary: trace.pixels() * batches.iter().map(|b| b.1 as u64).sum::<u64>(),
                 shadow: c[1] as u64,
                 secondary: c[2] as u64,
             };
