@@ -6,6 +6,8 @@
 # every renderer alike; then one table of medians over the rounds with every row's ratio
 # to Embree rtcIntersect1 (medium BVH).
 #   benches/compare_peers.sh [RUNS]      (default 3; needs ../shared and a release build)
+# With STRAHL_BACKPORTS=1 each round also benches the GPU path on the newer lavapipe of
+# Debian's bookworm-backports (benches/lavapipe_backports.sh), one more row per mesh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS="${1:-3}"
@@ -19,6 +21,10 @@ for r in $(seq 1 "$RUNS"); do
   bash "$SHARED/peers/run_all.sh" --runs 1 --no-validate > "$OUT/peers.$r.md" 2> "$OUT/peers.$r.log"
   for mesh in bunny dragon; do
     ./target/release/strahl bench "$SHARED/bench/$mesh.toml" --backend both --frames 5 --json >> "$OUT/strahl.jsonl"
+    if [ "${STRAHL_BACKPORTS:-0}" = 1 ]; then
+      benches/lavapipe_backports.sh ./target/release/strahl bench "$SHARED/bench/$mesh.toml" \
+        --backend gpu --frames 5 --json >> "$OUT/strahl.jsonl"
+    fi
   done
 done
 python3 - "$OUT/strahl.jsonl" "$OUT"/peers.*.md <<'PY'
@@ -41,10 +47,10 @@ print("| mesh | renderer | variant | build s | render s | Mrays/s | x Embree rtc
 print("|---|---|---|---:|---:|---:|---:|")
 for mesh in ('bunny', 'dragon'):
     ref = peers.get((mesh, 'embree', 'rtcIntersect1, medium BVH'))
-    for backend in ('gpu', 'cpu'):
-        sel = [r for r in rows if mesh in r['scene'] and r['backend'] == backend]
-        if not sel:
-            continue
+    kinds = sorted({(r['backend'], r['adapter']) for r in rows if mesh in r['scene']},
+                   key=lambda k: (k[0] != 'gpu', k[1]))
+    for backend, adapter in kinds:
+        sel = [r for r in rows if mesh in r['scene'] and r['backend'] == backend and r['adapter'] == adapter]
         m = statistics.median(r['mrays_per_s'] for r in sel)
         b = statistics.median(r['build_s'] for r in sel)
         f = statistics.median(r['frame_s'] for r in sel)

@@ -70,9 +70,14 @@ pub fn adapters() -> Vec<wgpu::AdapterInfo> {
     all_adapters().iter().map(|a| a.get_info()).collect()
 }
 
-/// One line describing an adapter: name, backend, type.
+/// One line describing an adapter: name, backend, type and driver version.
 pub fn describe(info: &wgpu::AdapterInfo) -> String {
-    format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    let mut s = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
+    // The driver's version matters: lavapipe's speed changes a lot between Mesa releases.
+    if !info.driver_info.is_empty() {
+        s += &format!(" [{}]", info.driver_info);
+    }
+    s
 }
 
 impl GpuContext {
