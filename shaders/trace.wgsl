@@ -14,8 +14,8 @@
 @group(0) @binding(9) var<storage, read> textures: array<TextureInfo>;
 @group(0) @binding(10) var<storage, read> texels: array<u32>;
 @group(0) @binding(11) var<storage, read_write> samples: array<Sample>;
-// Rays traced: [1] shadow, [2] secondary ([0] is unused: the host knows the camera rays).
-@group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 4>;
+// Rays traced: shadow, secondary (the host knows the camera rays: one per sample).
+@group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 2>;
 // Poisson disk patterns: `table_patterns` sets of `table_points` points in [0, 1)^2.
 @group(0) @binding(13) var<storage, read> sample_table: array<vec2<f32>>;
 // What each sample's camera ray hit first (only with AOVS).
@@ -155,8 +155,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
     // know are added: every sample traces one camera ray, and without the ray tree there
     // are no secondary rays.
-    atomicAdd(&counters[1], shadow_rays);
+    atomicAdd(&counters[0], shadow_rays);
     if RAY_TREE {
-        atomicAdd(&counters[2], secondary_rays);
+        atomicAdd(&counters[1], secondary_rays);
     }
 }

@@ -33,8 +33,8 @@ pub struct GpuRenderer<'a> {
 /// Longest wait for one submission before the render is given up as hung.
 const GPU_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(600);
 
-/// Bytes of the four ray counters.
-const COUNTER_BYTES: u64 = 16;
+/// Bytes of the two ray counters (shadow, secondary).
+const COUNTER_BYTES: u64 = 8;
 
 impl<'a> GpuRenderer<'a> {
     /// Upload a scene and compile both stages.
@@ -417,8 +417,8 @@ impl TileRenderer for GpuRenderer<'_> {
             let counts = DispatchCounts {
                 // One camera ray per sample (the shader does not count them).
                 primary: trace.pixels() * batches.iter().map(|b| b.1 as u64).sum::<u64>(),
-                shadow: c[1] as u64,
-                secondary: c[2] as u64,
+                shadow: c[0] as u64,
+                secondary: c[1] as u64,
             };
             let aovs: Vec<AovPixel> = bytemuck::cast_slice(&view[counter_end as usize..]).to_vec();
             (TileFilm { pixels, aovs }, counts)
