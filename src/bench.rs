@@ -71,6 +71,11 @@ pub struct BenchResult {
     pub bytes_per_triangle: f64,
     /// Peak resident host memory of the process so far, in MiB (Linux).
     pub peak_host_mib: f64,
+    /// The directory the GPU shaders were read from (`None`: the built-in ones).
+    pub shaders: Option<String>,
+    /// With `--against-shaders`, on the second row: the median over frame pairs of the
+    /// first row's frame time over this row's (above 1: this row is faster).
+    pub paired_speedup: Option<f64>,
 }
 
 /// Peak resident memory of this process in MiB, from /proc/self/status (0 elsewhere).
@@ -95,6 +100,129 @@ fn median(mut v: Vec<f64>) -> f64 {
     if v.is_empty() { 0.0 } else { v[v.len() / 2] }
 }
 
+/// A scene loaded and built for benching.
+struct Prepared {
+    scene: Scene,
+    buffers: SceneBuffers,
+    frame: render::Frame,
+    parse_s: f64,
+    build_s: f64,
+}
+
+fn prepare(path: &Path, accel: &AccelOptions) -> Result<Prepared> {
+    let t = Instant::now();
+    let scene = Scene::load(path)?;
+    let parse_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let buffers = SceneBuffers::build(&scene, accel)?;
+    let build_s = t.elapsed().as_secs_f64();
+    let (w, h) = (scene.image.width, scene.image.height);
+    let frame = render::frame(
+        &scene,
+        &buffers,
+        w,
+        h,
+        scene.image.max_depth,
+        &scene.sampling,
+    );
+    Ok(Prepared {
+        scene,
+        buffers,
+        frame,
+        parse_s,
+        build_s,
+    })
+}
+
+/// A GPU renderer for a prepared scene, with the job it renders and the seconds its
+/// pipelines and upload took.
+fn gpu_renderer<'a>(
+    ctx: &'a GpuContext,
+    p: &Prepared,
+    options: &RenderOptions,
+) -> Result<(GpuRenderer<'a>, Job, f64, f64)> {
+    let (w, h) = (p.scene.image.width, p.scene.image.height);
+    let mut job = Job::whole(w, h, &p.scene.sampling, options);
+    let t = Instant::now();
+    ctx.pipelines(
+        &p.frame.features,
+        &crate::gpu::split::SplitLayout::for_buffers(&p.buffers, ctx.max_binding()),
+    );
+    let pipeline_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let (r, o) = GpuRenderer::new(ctx, &p.buffers, &p.frame, options)?;
+    let upload_s = t.elapsed().as_secs_f64();
+    job.options = o;
+    Ok((r, job, pipeline_s, upload_s))
+}
+
+/// The timings of one backend's frames.
+struct Timed {
+    adapter: String,
+    pipeline_s: f64,
+    upload_s: f64,
+    first: RenderStats,
+    last: RenderStats,
+    times: Vec<f64>,
+}
+
+/// Render the first frame and then `frames` timed ones.
+fn time_frames(renderer: &mut dyn TileRenderer, job: &Job, frames: u32) -> Result<Timed> {
+    let first = frame(renderer, job)?;
+    let mut last = first;
+    let mut times = Vec::new();
+    for _ in 0..frames {
+        last = frame(renderer, job)?;
+        times.push(last.seconds);
+    }
+    Ok(Timed {
+        adapter: renderer.device_name(),
+        pipeline_s: 0.0,
+        upload_s: 0.0,
+        first,
+        last,
+        times,
+    })
+}
+
+/// The row of a prepared scene's timed frames.
+fn result(path: &Path, p: &Prepared, backend: BenchBackend, t: Timed) -> BenchResult {
+    let frame_s = if t.times.is_empty() {
+        t.first.seconds
+    } else {
+        median(t.times)
+    };
+    let stats = &p.buffers.stats;
+    BenchResult {
+        scene: path.display().to_string(),
+        backend,
+        adapter: t.adapter,
+        resolution: (p.scene.image.width, p.scene.image.height),
+        spp: p.scene.sampling.spp,
+        parse_s: p.parse_s,
+        build_s: p.build_s,
+        pipeline_s: t.pipeline_s,
+        upload_s: t.upload_s,
+        first_frame_s: t.first.seconds,
+        frame_s,
+        rays: t.last.rays,
+        mrays_per_s: t.last.rays.total() as f64 / frame_s.max(1e-9) / 1e6,
+        sah_cost: stats.sah_cost,
+        nodes: stats.nodes,
+        leaf_histogram: stats.leaf_histogram.clone(),
+        triangles: stats.triangles,
+        bytes_per_triangle: p.buffers.bytes_per_triangle(),
+        peak_host_mib: peak_host_mib(),
+        shaders: None,
+        paired_speedup: None,
+    }
+}
+
+/// Where a context's shaders come from, for a row: `None` for the built-in ones.
+fn shader_dir_name(ctx: &GpuContext) -> Option<String> {
+    ctx.shader_dir().map(|d| d.path.display().to_string())
+}
+
 /// Bench one scene on one backend: `frames` frames after the first.
 pub fn bench(
     path: &Path,
@@ -104,85 +232,72 @@ pub fn bench(
     options: &RenderOptions,
     accel: &AccelOptions,
 ) -> Result<BenchResult> {
-    let t = Instant::now();
-    let scene = Scene::load(path)?;
-    let parse_s = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let buffers = SceneBuffers::build(&scene, accel)?;
-    let build_s = t.elapsed().as_secs_f64();
-    let (w, h) = (scene.image.width, scene.image.height);
-    let frame_data = render::frame(
-        &scene,
-        &buffers,
-        w,
-        h,
-        scene.image.max_depth,
-        &scene.sampling,
-    );
-    let mut job = Job::whole(w, h, &scene.sampling, options);
-    let (mut pipeline_s, mut upload_s) = (0.0, 0.0);
-    let mut times = Vec::new();
-    let (first, adapter, last) = match (backend, gpu) {
+    let p = prepare(path, accel)?;
+    let timed = match (backend, gpu) {
         (BenchBackend::Gpu, Some(ctx)) => {
-            let t = Instant::now();
-            ctx.pipelines(
-                &frame_data.features,
-                &crate::gpu::split::SplitLayout::for_buffers(&buffers, ctx.max_binding()),
-            );
-            pipeline_s = t.elapsed().as_secs_f64();
-            let t = Instant::now();
-            let (mut r, o) = GpuRenderer::new(ctx, &buffers, &frame_data, options)?;
-            upload_s = t.elapsed().as_secs_f64();
-            job.options = o;
-            let first = frame(&mut r, &job)?;
-            let mut last = first;
-            for _ in 0..frames {
-                last = frame(&mut r, &job)?;
-                times.push(last.seconds);
-            }
-            (first, r.device_name(), last)
+            let (mut r, job, pipeline_s, upload_s) = gpu_renderer(ctx, &p, options)?;
+            let timed = Timed {
+                pipeline_s,
+                upload_s,
+                ..time_frames(&mut r, &job, frames)?
+            };
+            let mut row = result(path, &p, backend, timed);
+            row.shaders = shader_dir_name(ctx);
+            return Ok(row);
         }
         (BenchBackend::Gpu, None) => {
             return Err(crate::Error::Gpu("no GPU adapter to bench".into()));
         }
         (BenchBackend::Cpu, _) => {
-            let mut r = CpuRenderer::new(&buffers, &frame_data, Traversal::Bvh);
-            let first = frame(&mut r, &job)?;
-            let mut last = first;
-            for _ in 0..frames {
-                last = frame(&mut r, &job)?;
-                times.push(last.seconds);
-            }
-            (first, r.device_name(), last)
+            let (w, h) = (p.scene.image.width, p.scene.image.height);
+            let job = Job::whole(w, h, &p.scene.sampling, options);
+            let mut r = CpuRenderer::new(&p.buffers, &p.frame, Traversal::Bvh);
+            time_frames(&mut r, &job, frames)?
         }
     };
-    let frame_s = if times.is_empty() {
-        first.seconds
-    } else {
-        median(times)
-    };
-    let stats = &buffers.stats;
-    Ok(BenchResult {
-        scene: path.display().to_string(),
-        backend,
-        adapter,
-        resolution: (w, h),
-        spp: scene.sampling.spp,
-        parse_s,
-        build_s,
-        pipeline_s,
-        upload_s,
-        first_frame_s: first.seconds,
-        frame_s,
-        rays: last.rays,
-        mrays_per_s: last.rays.total() as f64 / frame_s.max(1e-9) / 1e6,
-        sah_cost: stats.sah_cost,
-        nodes: stats.nodes,
-        leaf_histogram: stats.leaf_histogram.clone(),
-        triangles: stats.triangles,
-        bytes_per_triangle: buffers.bytes_per_triangle(),
-        peak_host_mib: peak_host_mib(),
-    })
+    Ok(result(path, &p, backend, timed))
+}
+
+/// Bench one scene on the GPU twice in one process, `gpu`'s pipelines against
+/// `other`'s (a context on the same adapter with other shaders): their frames
+/// alternate (A B, then B A, ...) so that a machine whose speed drifts slows both
+/// alike. The second row's `paired_speedup` is the median over frame pairs of A's frame
+/// time over B's.
+pub fn bench_against(
+    path: &Path,
+    gpu: &GpuContext,
+    other: &GpuContext,
+    frames: u32,
+    options: &RenderOptions,
+    accel: &AccelOptions,
+) -> Result<[BenchResult; 2]> {
+    let p = prepare(path, accel)?;
+    let (mut ra, job_a, pipeline_a, upload_a) = gpu_renderer(gpu, &p, options)?;
+    let (mut rb, job_b, pipeline_b, upload_b) = gpu_renderer(other, &p, options)?;
+    let mut a = time_frames(&mut ra, &job_a, 0)?;
+    let mut b = time_frames(&mut rb, &job_b, 0)?;
+    (a.pipeline_s, a.upload_s, b.pipeline_s, b.upload_s) =
+        (pipeline_a, upload_a, pipeline_b, upload_b);
+    let mut ratios = Vec::new();
+    for k in 0..frames {
+        let (sa, sb) = if k % 2 == 0 {
+            let sa = frame(&mut ra, &job_a)?;
+            (sa, frame(&mut rb, &job_b)?)
+        } else {
+            let sb = frame(&mut rb, &job_b)?;
+            (frame(&mut ra, &job_a)?, sb)
+        };
+        a.times.push(sa.seconds);
+        b.times.push(sb.seconds);
+        ratios.push(sa.seconds / sb.seconds.max(1e-9));
+        (a.last, b.last) = (sa, sb);
+    }
+    let mut row_a = result(path, &p, BenchBackend::Gpu, a);
+    row_a.shaders = shader_dir_name(gpu);
+    let mut row_b = result(path, &p, BenchBackend::Gpu, b);
+    row_b.shaders = shader_dir_name(other);
+    row_b.paired_speedup = Some(median(ratios));
+    Ok([row_a, row_b])
 }
 
 fn json_string(s: &str) -> String {
@@ -204,7 +319,7 @@ impl BenchResult {
     /// and the other numbers.
     pub fn json(&self) -> String {
         format!(
-            "{{\"scene\":{},\"backend\":\"{}\",\"adapter\":{},\"width\":{},\"height\":{},\"spp\":{},\"parse_s\":{:.6},\"build_s\":{:.6},\"pipeline_s\":{:.6},\"upload_s\":{:.6},\"first_frame_s\":{:.6},\"frame_s\":{:.6},\"rays_primary\":{},\"rays_shadow\":{},\"rays_secondary\":{},\"mrays_per_s\":{:.3},\"sah_cost\":{:.3},\"nodes\":{},\"leaf_histogram\":{:?},\"triangles\":{},\"bytes_per_triangle\":{:.1},\"peak_host_mib\":{:.1}}}",
+            "{{\"scene\":{},\"backend\":\"{}\",\"adapter\":{},\"width\":{},\"height\":{},\"spp\":{},\"parse_s\":{:.6},\"build_s\":{:.6},\"pipeline_s\":{:.6},\"upload_s\":{:.6},\"first_frame_s\":{:.6},\"frame_s\":{:.6},\"rays_primary\":{},\"rays_shadow\":{},\"rays_secondary\":{},\"mrays_per_s\":{:.3},\"sah_cost\":{:.3},\"nodes\":{},\"leaf_histogram\":{:?},\"triangles\":{},\"bytes_per_triangle\":{:.1},\"peak_host_mib\":{:.1},\"shaders\":{},\"paired_speedup\":{}}}",
             json_string(&self.scene),
             self.backend.name(),
             json_string(&self.adapter),
@@ -226,7 +341,10 @@ impl BenchResult {
             self.leaf_histogram,
             self.triangles,
             self.bytes_per_triangle,
-            self.peak_host_mib
+            self.peak_host_mib,
+            self.shaders.as_deref().map_or("null".into(), json_string),
+            self.paired_speedup
+                .map_or("null".into(), |x| format!("{x:.4}"))
         )
     }
 
@@ -263,6 +381,20 @@ impl BenchResult {
             hist.join(" "),
             self.bytes_per_triangle,
             self.peak_host_mib
-        )
+        ) + &self.shaders_text()
+    }
+
+    /// The text lines about the shaders used, when not the built-in ones or paired.
+    fn shaders_text(&self) -> String {
+        let mut s = String::new();
+        if let Some(dir) = &self.shaders {
+            s += &format!("  shaders from {dir}\n");
+        }
+        if let Some(x) = self.paired_speedup {
+            s += &format!(
+                "  paired speedup over the row above: x{x:.3} (median over frame pairs)\n"
+            );
+        }
+        s
     }
 }

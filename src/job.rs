@@ -32,6 +32,8 @@ impl BackendChoice {
             BackendChoice::Gpu => Some(GpuContext::new()?),
             BackendChoice::Auto => match GpuContext::new() {
                 Ok(ctx) => Some(ctx),
+                // Shaders asked for by name are not silently traded for the CPU.
+                Err(e) if std::env::var_os("STRAHL_SHADER_DIR").is_some() => return Err(e),
                 Err(e) => {
                     eprintln!("warning: {e}; rendering on the CPU");
                     None

@@ -133,6 +133,11 @@ struct BenchArgs {
     /// SAH cost of a node visit relative to a triangle test.
     #[arg(long, default_value_t = strahl::bvh::BuildOptions::default().traversal_cost)]
     traversal_cost: f32,
+    /// Also bench the GPU path with the shaders in this directory (laid out like
+    /// `shaders/`), frame by frame alternating with the built-in ones, and print the
+    /// paired speedup.
+    #[arg(long, value_name = "DIR")]
+    against_shaders: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -301,7 +306,7 @@ fn info_command() -> anyhow::Result<()> {
 }
 
 fn bench_command(args: BenchArgs) -> anyhow::Result<()> {
-    use strahl::bench::{BenchBackend, bench};
+    use strahl::bench::{BenchBackend, bench, bench_against};
     if args.frames == 0 || args.frames > 1000 {
         return Err(arg_error(
             "--frames",
@@ -321,6 +326,20 @@ fn bench_command(args: BenchArgs) -> anyhow::Result<()> {
         Some(GpuContext::new()?)
     } else {
         None
+    };
+    let other = match (&args.against_shaders, &gpu) {
+        (None, _) => None,
+        (Some(_), None) => {
+            return Err(arg_error(
+                "--against-shaders",
+                "needs the GPU backend (--backend gpu or both)",
+            )
+            .into());
+        }
+        (Some(dir), Some(_)) => {
+            let shaders = strahl::gpu::shaders::ShaderDir::load(dir)?;
+            Some(GpuContext::new()?.with_shader_dir(Some(shaders)))
+        }
     };
     let options = RenderOptions {
         tile_size: if args.tile_size == 0 {
@@ -353,11 +372,25 @@ fn bench_command(args: BenchArgs) -> anyhow::Result<()> {
     accel.blas.traversal_cost = args.traversal_cost;
     for scene in &args.scenes {
         for &backend in &backends {
-            let result = bench(scene, backend, gpu.as_ref(), args.frames, &options, &accel)?;
-            if args.json {
-                println!("{}", result.json());
-            } else {
-                println!("{}", result.text());
+            let rows = match (backend, &gpu, &other) {
+                (BenchBackend::Gpu, Some(gpu), Some(other)) => {
+                    bench_against(scene, gpu, other, args.frames, &options, &accel)?.to_vec()
+                }
+                _ => vec![bench(
+                    scene,
+                    backend,
+                    gpu.as_ref(),
+                    args.frames,
+                    &options,
+                    &accel,
+                )?],
+            };
+            for result in rows {
+                if args.json {
+                    println!("{}", result.json());
+                } else {
+                    println!("{}", result.text());
+                }
             }
         }
     }

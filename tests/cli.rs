@@ -200,3 +200,92 @@ fn assets_are_the_generators_output() {
         );
     }
 }
+
+#[test]
+fn bench_against_shaders_prints_a_paired_row() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let output = strahl()
+        .args([
+            "bench",
+            "scenes/example.toml",
+            "--backend",
+            "gpu",
+            "--frames",
+            "2",
+            "--against-shaders",
+            "shaders",
+            "--json",
+        ])
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let rows: Vec<&str> = stdout.lines().collect();
+    assert_eq!(rows.len(), 2, "{stdout}");
+    let field = |row: &str, key: &str| -> String {
+        let start = row
+            .find(&format!("\"{key}\":"))
+            .unwrap_or_else(|| panic!("{key} in {row}"));
+        let rest = &row[start + key.len() + 3..];
+        rest[..rest.find([',', '}']).unwrap()].to_string()
+    };
+    assert_eq!(field(rows[0], "shaders"), "null");
+    assert_eq!(field(rows[1], "shaders"), "\"shaders\"");
+    assert_eq!(field(rows[0], "paired_speedup"), "null");
+    let speedup: f64 = field(rows[1], "paired_speedup").parse().unwrap();
+    assert!(speedup > 0.2 && speedup < 5.0, "{speedup}");
+    for key in ["rays_primary", "rays_shadow", "rays_secondary"] {
+        assert_eq!(field(rows[0], key), field(rows[1], key), "{key}");
+    }
+}
+
+#[test]
+fn against_shaders_needs_the_gpu_backend() {
+    let output = strahl()
+        .args([
+            "bench",
+            "scenes/example.toml",
+            "--backend",
+            "cpu",
+            "--against-shaders",
+            "shaders",
+        ])
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("--against-shaders"), "{stderr}");
+}
+
+#[test]
+fn a_missing_shader_dir_is_an_error_even_with_auto() {
+    let out = common::output_dir().join("cli-no-shader-dir.png");
+    let _ = std::fs::remove_file(&out);
+    let output = strahl()
+        .args([
+            "render",
+            "scenes/example.toml",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "-o",
+        ])
+        .arg(&out)
+        .env("STRAHL_SHADER_DIR", "no/such/shader/dir")
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("no/such/shader/dir"), "{stderr}");
+    assert!(!out.exists());
+}

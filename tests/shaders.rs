@@ -44,3 +44,98 @@ fn every_shader_file_is_part_of_a_stage() {
         );
     }
 }
+
+/// The shader directory a test works in, made afresh.
+fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target")
+        .join("test-output")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("shared")).unwrap();
+    dir
+}
+
+/// Copy `shaders/` into `dir`.
+fn copy_shaders(dir: &std::path::Path) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for sub in ["", "shared"] {
+        for entry in std::fs::read_dir(root.join(sub)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "wgsl") {
+                std::fs::copy(&path, dir.join(sub).join(path.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+}
+
+#[test]
+fn a_shader_dir_of_the_shaders_gives_the_built_in_sources() {
+    use strahl::gpu::shaders::ShaderDir;
+    use strahl::gpu::split::SplitLayout;
+    let dir =
+        ShaderDir::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")).unwrap();
+    let split = SplitLayout::new([1; 5], u64::MAX);
+    for stage in STAGES {
+        assert_eq!(
+            stage.source_from(&split, Some(&dir)),
+            stage.source_with(&split),
+            "{}",
+            stage.name
+        );
+    }
+}
+
+#[test]
+fn a_shader_dir_with_a_changed_module_uses_it() {
+    use strahl::gpu::shaders::ShaderDir;
+    use strahl::gpu::split::SplitLayout;
+    let dir = scratch_dir("shader-dir-changed");
+    copy_shaders(&dir);
+    let path = dir.join("shared/rng.wgsl");
+    let text = std::fs::read_to_string(&path).unwrap() + "\n// changed by the test\n";
+    std::fs::write(&path, text).unwrap();
+    let loaded = ShaderDir::load(&dir).unwrap();
+    let split = SplitLayout::new([1; 5], u64::MAX);
+    for stage in STAGES {
+        let source = stage.source_from(&split, Some(&loaded));
+        assert_eq!(
+            source.contains("// changed by the test"),
+            stage.name == "trace",
+            "{}",
+            stage.name
+        );
+    }
+}
+
+/// The error of loading a copy of `shaders/` after `spoil` changed it.
+fn load_error(name: &str, spoil: impl Fn(&std::path::Path)) -> String {
+    let dir = scratch_dir(name);
+    copy_shaders(&dir);
+    spoil(&dir);
+    match strahl::gpu::shaders::ShaderDir::load(&dir) {
+        Ok(_) => panic!("{name}: the spoilt shaders loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_shader_dir_missing_a_module_is_refused_by_name() {
+    let e = load_error("shader-dir-missing", |dir| {
+        std::fs::remove_file(dir.join("shared/bvh.wgsl")).unwrap()
+    });
+    assert!(e.contains("bvh.wgsl") && e.contains("cannot read"), "{e}");
+}
+
+#[test]
+fn a_shader_dir_that_does_not_validate_is_refused() {
+    let e = load_error("shader-dir-broken", |dir| {
+        let path = dir.join("shared/bvh.wgsl");
+        let text = std::fs::read_to_string(&path).unwrap() + "\nfn broken( {\n";
+        std::fs::write(&path, text).unwrap();
+    });
+    assert!(
+        e.contains("shader-dir-broken") && e.contains("trace"),
+        "{e}"
+    );
+}

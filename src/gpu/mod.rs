@@ -23,6 +23,8 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// The stages' pipelines for each set of features, compiled on first use.
     pipelines: std::sync::Mutex<PipelineCache>,
+    /// Shaders read at run time instead of the built-in ones (`STRAHL_SHADER_DIR`).
+    shader_dir: Option<shaders::ShaderDir>,
 }
 
 /// Compiled pipelines by the features and buffer split they were specialised to.
@@ -82,8 +84,13 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
 
 impl GpuContext {
     /// Open the adapter named by `WGPU_ADAPTER_NAME` (a case-insensitive substring), or
-    /// the default one, with the adapter's own limits.
+    /// the default one, with the adapter's own limits; with `STRAHL_SHADER_DIR` set, its
+    /// pipelines use the shaders in that directory.
     pub fn new() -> Result<Self> {
+        let shader_dir = match std::env::var_os("STRAHL_SHADER_DIR") {
+            Some(dir) => Some(shaders::ShaderDir::load(std::path::Path::new(&dir))?),
+            None => None,
+        };
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) => {
                 let all = all_adapters();
@@ -140,7 +147,21 @@ impl GpuContext {
             queue,
             info,
             pipelines: Default::default(),
+            shader_dir,
         })
+    }
+
+    /// This context with its pipelines built from the shaders in `dir` (`None`: the
+    /// built-in ones).
+    pub fn with_shader_dir(mut self, dir: Option<shaders::ShaderDir>) -> Self {
+        self.shader_dir = dir;
+        self.pipelines = Default::default();
+        self
+    }
+
+    /// The directory the pipelines' shaders come from, when not the built-in ones.
+    pub fn shader_dir(&self) -> Option<&shaders::ShaderDir> {
+        self.shader_dir.as_ref()
     }
 
     /// The stages' pipelines specialised to `features` (compiled once per device and
@@ -156,8 +177,8 @@ impl GpuContext {
             .or_insert_with(|| {
                 let constants = features.constants();
                 std::sync::Arc::new(Pipelines {
-                    trace: trace::pipeline(&self.device, &constants, split),
-                    reconstruct: reconstruct::pipeline(&self.device, &constants),
+                    trace: trace::pipeline(&self.device, &constants, split, self.shader_dir()),
+                    reconstruct: reconstruct::pipeline(&self.device, &constants, self.shader_dir()),
                 })
             })
             .clone()

@@ -2,7 +2,7 @@
 //! `shaders/reconstruct.wgsl`.
 
 use super::pipeline::{Kind, StagePipeline};
-use super::shaders::RECONSTRUCT_STAGE;
+use super::shaders::{RECONSTRUCT_STAGE, ShaderDir};
 
 /// Bindings of the reconstruction stage: params, tile, samples, film, AOV samples, AOV film.
 const BINDINGS: [(u32, Kind); 6] = [
@@ -14,12 +14,17 @@ const BINDINGS: [(u32, Kind); 6] = [
     (5, Kind::ReadWrite),
 ];
 
-/// The reconstruction stage's pipeline.
-pub fn pipeline(device: &wgpu::Device, constants: &[(&str, f64)]) -> StagePipeline {
+/// The reconstruction stage's pipeline, from the shaders in `dir` when given.
+pub fn pipeline(
+    device: &wgpu::Device,
+    constants: &[(&str, f64)],
+    dir: Option<&ShaderDir>,
+) -> StagePipeline {
+    let split = super::split::SplitLayout::new([1; 5], u64::MAX);
     StagePipeline::new(
         device,
         RECONSTRUCT_STAGE,
-        RECONSTRUCT_STAGE.source(),
+        RECONSTRUCT_STAGE.source_from(&split, dir),
         &BINDINGS,
         constants,
     )

@@ -67,6 +67,54 @@ pub const RECONSTRUCT_STAGE: Stage = Stage {
 /// Every stage.
 pub const STAGES: [Stage; 2] = [TRACE_STAGE, RECONSTRUCT_STAGE];
 
+/// WGSL modules read at run time from a directory laid out like `shaders/`, used in
+/// place of the copies built into strahl: for work on the shaders without rebuilding
+/// (`STRAHL_SHADER_DIR`) and for `strahl bench --against-shaders`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ShaderDir {
+    /// The directory.
+    pub path: std::path::PathBuf,
+    texts: Vec<(&'static str, String)>,
+}
+
+impl ShaderDir {
+    /// Read every module of every stage from `dir` and validate each stage with naga.
+    pub fn load(dir: &std::path::Path) -> crate::Result<Self> {
+        let mut texts: Vec<(&'static str, String)> = Vec::new();
+        for stage in STAGES {
+            for (module, _) in stage.modules {
+                if texts.iter().any(|(m, _)| m == module) {
+                    continue;
+                }
+                let path = dir.join(module);
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|error| crate::Error::Read { path, error })?;
+                texts.push((module, text));
+            }
+        }
+        let out = Self {
+            path: dir.to_path_buf(),
+            texts,
+        };
+        for stage in STAGES {
+            let split = super::split::SplitLayout::new([1; 5], u64::MAX);
+            stage
+                .validate_from(&split, Some(&out))
+                .map_err(|e| crate::Error::Gpu(format!("shaders in {}: {e}", dir.display())))?;
+        }
+        Ok(out)
+    }
+
+    /// The text of `module` (a path under `shaders/`).
+    fn text(&self, module: &str) -> &str {
+        self.texts
+            .iter()
+            .find(|(m, _)| *m == module)
+            .map(|(_, t)| t.as_str())
+            .expect("every stage module is read")
+    }
+}
+
 impl Stage {
     /// The complete WGSL source of the stage, with its geometry arrays in one binding
     /// each.
@@ -77,6 +125,16 @@ impl Stage {
     /// The complete WGSL source of the stage with the geometry arrays cut as `split`
     /// says (only the trace stage reads them).
     pub fn source_with(&self, split: &super::split::SplitLayout) -> String {
+        self.source_from(split, None)
+    }
+
+    /// [`source_with`](Self::source_with), with the modules read from `dir` when given
+    /// instead of the built-in ones.
+    pub fn source_from(
+        &self,
+        split: &super::split::SplitLayout,
+        dir: Option<&ShaderDir>,
+    ) -> String {
         let mut out = String::new();
         if self.name == TRACE_STAGE.name {
             out.push_str(&split.wgsl());
@@ -85,7 +143,7 @@ impl Stage {
             out.push_str("// ---- ");
             out.push_str(path);
             out.push_str(" ----\n");
-            out.push_str(text);
+            out.push_str(dir.map_or(text, |d| d.text(path)));
             out.push('\n');
         }
         out
@@ -98,7 +156,16 @@ impl Stage {
 
     /// [`validate`](Self::validate) the stage with its geometry arrays cut as `split` says.
     pub fn validate_with(&self, split: &super::split::SplitLayout) -> Result<naga::Module, String> {
-        let source = self.source_with(split);
+        self.validate_from(split, None)
+    }
+
+    /// [`validate_with`](Self::validate_with) over the modules of `dir` when given.
+    pub fn validate_from(
+        &self,
+        split: &super::split::SplitLayout,
+        dir: Option<&ShaderDir>,
+    ) -> Result<naga::Module, String> {
+        let source = self.source_from(split, dir);
         let module = naga::front::wgsl::parse_str(&source)
             .map_err(|e| format!("{}: {}", self.name, e.emit_to_string(&source)))?;
         naga::valid::Validator::new(

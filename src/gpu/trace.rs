@@ -1,7 +1,7 @@
 //! The trace stage's pipeline. Twin of `src/cpu/trace.rs`; shader `shaders/trace.wgsl`.
 
 use super::pipeline::{Kind, StagePipeline};
-use super::shaders::TRACE_STAGE;
+use super::shaders::{ShaderDir, TRACE_STAGE};
 use super::split::SplitLayout;
 
 /// The trace stage's bindings besides the split geometry arrays: (binding, kind).
@@ -19,11 +19,13 @@ const BINDINGS: [(u32, Kind); 11] = [
     (14, Kind::ReadWrite),
 ];
 
-/// The trace stage's pipeline, with its geometry arrays cut as `split` says.
+/// The trace stage's pipeline, with its geometry arrays cut as `split` says, from the
+/// shaders in `dir` when given.
 pub fn pipeline(
     device: &wgpu::Device,
     constants: &[(&str, f64)],
     split: &SplitLayout,
+    dir: Option<&ShaderDir>,
 ) -> StagePipeline {
     let mut bindings = BINDINGS.to_vec();
     bindings.extend(split.all_bindings().into_iter().map(|b| (b, Kind::Read)));
@@ -31,7 +33,7 @@ pub fn pipeline(
     StagePipeline::new(
         device,
         TRACE_STAGE,
-        TRACE_STAGE.source_with(split),
+        TRACE_STAGE.source_from(split, dir),
         &bindings,
         constants,
     )
