@@ -135,7 +135,15 @@ fn trace_primary(ray: Ray) -> vec3<f32> {
 }
 
 @compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    // The workgroup's 8x8 pixels, laid out so that each row of 8 invocations (one local
+    // y, which llvmpipe runs as one SIMD vector) traces a 4x2 block instead of a line of
+    // 8: closer rays diverge less (+3% bunny, +2% dragon on lavapipe, paired). A
+    // 32-wide GPU subgroup (4 rows) still covers an 8x4 block, as before.
+    let id = vec2<u32>(
+        wg.x * 8u + (lid.x & 3u) + 4u * (lid.y & 1u),
+        wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
+    );
     if id.x >= tile.trace_size.x || id.y >= tile.trace_size.y {
         return;
     }
