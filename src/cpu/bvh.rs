@@ -130,7 +130,13 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
                 result.hit.t,
             );
             if tl != T_INF || tr != T_INF {
-                if tl <= tr {
+                // The nearer child first (shadow rays: the farther), as in the shader.
+                let left_first = if shadow && tl != T_INF && tr != T_INF {
+                    tl > tr
+                } else {
+                    tl <= tr
+                };
+                if left_first {
                     index = l;
                     if tr != T_INF {
                         stack[sp] = l + 1;
@@ -380,7 +386,9 @@ fn traverse_packed_with(
                 near.y <= far.y && children[1] != PACKED_NONE,
             ];
             if hit[0] && hit[1] {
-                let left_first = near.x <= near.y;
+                // Closest-hit rays take the nearer child first, shadow rays the farther
+                // (as in the shader).
+                let left_first = (near.x <= near.y) != shadow;
                 let (first, second) = if left_first {
                     (children[0], children[1])
                 } else {
