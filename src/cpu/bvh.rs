@@ -72,6 +72,15 @@ fn visit_analytic(
     false
 }
 
+/// Whether a ray that enters both children's boxes, at `t_left` and `t_right`, enters
+/// the left one first: closest-hit rays take the nearer, shadow rays the farther (what
+/// blocks a shadow ray lies away from the surface it leaves more often than next to it).
+/// Twin of `enter_left_first` in `shaders/shared/bvh.wgsl`.
+#[inline]
+fn enter_left_first(t_left: f32, t_right: f32, shadow: bool) -> bool {
+    (t_left <= t_right) != shadow
+}
+
 /// Trace a ray for t in (0, t_max): the nearest hit, or for shadow rays the
 /// transmittance (stopping at the first opaque surface).
 pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: bool) -> Trace {
@@ -130,9 +139,9 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
                 result.hit.t,
             );
             if tl != T_INF || tr != T_INF {
-                // The nearer child first (shadow rays: the farther), as in the shader.
-                let left_first = if shadow && tl != T_INF && tr != T_INF {
-                    tl > tr
+                // The child the ray enters alone, or the one `enter_left_first` picks.
+                let left_first = if tl != T_INF && tr != T_INF {
+                    enter_left_first(tl, tr, shadow)
                 } else {
                     tl <= tr
                 };
@@ -386,9 +395,7 @@ fn traverse_packed_with(
                 near.y <= far.y && children[1] != PACKED_NONE,
             ];
             if hit[0] && hit[1] {
-                // Closest-hit rays take the nearer child first, shadow rays the farther
-                // (as in the shader).
-                let left_first = (near.x <= near.y) != shadow;
+                let left_first = enter_left_first(near.x, near.y, shadow);
                 let (first, second) = if left_first {
                     (children[0], children[1])
                 } else {
