@@ -4,6 +4,7 @@
 use crate::buffers::{AccelOptions, SceneBuffers};
 use crate::cpu::Traversal;
 use crate::error::{Error, Result};
+use crate::gpu::shaders::ShaderDir;
 use crate::gpu::{GpuContext, GpuRenderer};
 use crate::output::{Aovs, ImageWriter, OutputSpec};
 use crate::progress::{Progress, ProgressMode};
@@ -30,10 +31,10 @@ impl BackendChoice {
         Ok(match self {
             BackendChoice::Cpu => None,
             BackendChoice::Gpu => Some(GpuContext::new()?),
-            BackendChoice::Auto => match GpuContext::new() {
+            // A bad STRAHL_SHADER_DIR is the user's mistake, not a missing GPU: it is an
+            // error before any fallback.
+            BackendChoice::Auto => match GpuContext::open(ShaderDir::from_env()?) {
                 Ok(ctx) => Some(ctx),
-                // Shaders asked for by name are not silently traded for the CPU.
-                Err(e) if std::env::var_os("STRAHL_SHADER_DIR").is_some() => return Err(e),
                 Err(e) => {
                     eprintln!("warning: {e}; rendering on the CPU");
                     None

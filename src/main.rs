@@ -338,7 +338,7 @@ fn bench_command(args: BenchArgs) -> anyhow::Result<()> {
         }
         (Some(dir), Some(_)) => {
             let shaders = strahl::gpu::shaders::ShaderDir::load(dir)?;
-            Some(GpuContext::new()?.with_shader_dir(Some(shaders)))
+            Some(GpuContext::open(Some(shaders))?)
         }
     };
     let options = RenderOptions {

@@ -75,7 +75,7 @@ fn a_shader_dir_of_the_shaders_gives_the_built_in_sources() {
     use strahl::gpu::split::SplitLayout;
     let dir =
         ShaderDir::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")).unwrap();
-    let split = SplitLayout::new([1; 5], u64::MAX);
+    let split = SplitLayout::unsplit();
     for stage in STAGES {
         assert_eq!(
             stage.source_from(&split, Some(&dir)),
@@ -96,7 +96,7 @@ fn a_shader_dir_with_a_changed_module_uses_it() {
     let text = std::fs::read_to_string(&path).unwrap() + "\n// changed by the test\n";
     std::fs::write(&path, text).unwrap();
     let loaded = ShaderDir::load(&dir).unwrap();
-    let split = SplitLayout::new([1; 5], u64::MAX);
+    let split = SplitLayout::unsplit();
     for stage in STAGES {
         let source = stage.source_from(&split, Some(&loaded));
         assert_eq!(

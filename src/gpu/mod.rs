@@ -87,10 +87,12 @@ impl GpuContext {
     /// the default one, with the adapter's own limits; with `STRAHL_SHADER_DIR` set, its
     /// pipelines use the shaders in that directory.
     pub fn new() -> Result<Self> {
-        let shader_dir = match std::env::var_os("STRAHL_SHADER_DIR") {
-            Some(dir) => Some(shaders::ShaderDir::load(std::path::Path::new(&dir))?),
-            None => None,
-        };
+        Self::open(shaders::ShaderDir::from_env()?)
+    }
+
+    /// [`new`](Self::new), with the pipelines built from the shaders in `shader_dir`
+    /// (`None`: the built-in ones) whatever `STRAHL_SHADER_DIR` says.
+    pub fn open(shader_dir: Option<shaders::ShaderDir>) -> Result<Self> {
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) => {
                 let all = all_adapters();
@@ -149,14 +151,6 @@ impl GpuContext {
             pipelines: Default::default(),
             shader_dir,
         })
-    }
-
-    /// This context with its pipelines built from the shaders in `dir` (`None`: the
-    /// built-in ones).
-    pub fn with_shader_dir(mut self, dir: Option<shaders::ShaderDir>) -> Self {
-        self.shader_dir = dir;
-        self.pipelines = Default::default();
-        self
     }
 
     /// The directory the pipelines' shaders come from, when not the built-in ones.

@@ -20,11 +20,10 @@ pub fn pipeline(
     constants: &[(&str, f64)],
     dir: Option<&ShaderDir>,
 ) -> StagePipeline {
-    let split = super::split::SplitLayout::new([1; 5], u64::MAX);
     StagePipeline::new(
         device,
         RECONSTRUCT_STAGE,
-        RECONSTRUCT_STAGE.source_from(&split, dir),
+        RECONSTRUCT_STAGE.source_from(&super::split::SplitLayout::unsplit(), dir),
         &BINDINGS,
         constants,
     )

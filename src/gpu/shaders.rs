@@ -96,13 +96,20 @@ impl ShaderDir {
             path: dir.to_path_buf(),
             texts,
         };
+        let split = super::split::SplitLayout::unsplit();
         for stage in STAGES {
-            let split = super::split::SplitLayout::new([1; 5], u64::MAX);
             stage
                 .validate_from(&split, Some(&out))
                 .map_err(|e| crate::Error::Gpu(format!("shaders in {}: {e}", dir.display())))?;
         }
         Ok(out)
+    }
+
+    /// The directory `STRAHL_SHADER_DIR` names, loaded; `None` when it is not set.
+    pub fn from_env() -> crate::Result<Option<Self>> {
+        std::env::var_os("STRAHL_SHADER_DIR")
+            .map(|dir| Self::load(std::path::Path::new(&dir)))
+            .transpose()
     }
 
     /// The text of `module` (a path under `shaders/`).
@@ -119,7 +126,7 @@ impl Stage {
     /// The complete WGSL source of the stage, with its geometry arrays in one binding
     /// each.
     pub fn source(&self) -> String {
-        self.source_with(&super::split::SplitLayout::new([1; 5], u64::MAX))
+        self.source_with(&super::split::SplitLayout::unsplit())
     }
 
     /// The complete WGSL source of the stage with the geometry arrays cut as `split`
@@ -151,7 +158,7 @@ impl Stage {
 
     /// Parse and validate the stage with naga; the error names the module and line.
     pub fn validate(&self) -> Result<naga::Module, String> {
-        self.validate_with(&super::split::SplitLayout::new([1; 5], u64::MAX))
+        self.validate_with(&super::split::SplitLayout::unsplit())
     }
 
     /// [`validate`](Self::validate) the stage with its geometry arrays cut as `split` says.

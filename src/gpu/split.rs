@@ -84,6 +84,11 @@ impl SplitLayout {
         Self { arrays }
     }
 
+    /// Every array in one binding (what naga validates and the reconstruction stage uses).
+    pub fn unsplit() -> Self {
+        Self::new([1; 5], u64::MAX)
+    }
+
     /// The layout for a scene's buffers under a binding limit of `max_binding` bytes.
     pub fn for_buffers(buffers: &crate::buffers::SceneBuffers, max_binding: u64) -> Self {
         Self::new(
