@@ -134,13 +134,21 @@ fn prepare(path: &Path, accel: &AccelOptions) -> Result<Prepared> {
     })
 }
 
-/// A GPU renderer for a prepared scene, with the job it renders and the seconds its
-/// pipelines and upload took.
+/// What opening a renderer cost (GPU: pipelines and upload), and where its shaders
+/// came from (`None`: the built-in ones, or the CPU).
+#[derive(Default)]
+struct Setup {
+    pipeline_s: f64,
+    upload_s: f64,
+    shaders: Option<String>,
+}
+
+/// A GPU renderer for a prepared scene, with the job it renders.
 fn gpu_renderer<'a>(
     ctx: &'a GpuContext,
     p: &Prepared,
     options: &RenderOptions,
-) -> Result<(GpuRenderer<'a>, Job, f64, f64)> {
+) -> Result<(GpuRenderer<'a>, Job, Setup)> {
     let (w, h) = (p.scene.image.width, p.scene.image.height);
     let mut job = Job::whole(w, h, &p.scene.sampling, options);
     let t = Instant::now();
@@ -153,14 +161,21 @@ fn gpu_renderer<'a>(
     let (r, o) = GpuRenderer::new(ctx, &p.buffers, &p.frame, options)?;
     let upload_s = t.elapsed().as_secs_f64();
     job.options = o;
-    Ok((r, job, pipeline_s, upload_s))
+    let shaders = ctx.shader_dir().map(|d| d.path.display().to_string());
+    Ok((
+        r,
+        job,
+        Setup {
+            pipeline_s,
+            upload_s,
+            shaders,
+        },
+    ))
 }
 
-/// The timings of one backend's frames.
+/// The timings of one renderer's frames.
 struct Timed {
     adapter: String,
-    pipeline_s: f64,
-    upload_s: f64,
     first: RenderStats,
     last: RenderStats,
     times: Vec<f64>,
@@ -169,24 +184,28 @@ struct Timed {
 /// Render the first frame and then `frames` timed ones.
 fn time_frames(renderer: &mut dyn TileRenderer, job: &Job, frames: u32) -> Result<Timed> {
     let first = frame(renderer, job)?;
-    let mut last = first;
-    let mut times = Vec::new();
-    for _ in 0..frames {
-        last = frame(renderer, job)?;
-        times.push(last.seconds);
-    }
-    Ok(Timed {
+    let mut timed = Timed {
         adapter: renderer.device_name(),
-        pipeline_s: 0.0,
-        upload_s: 0.0,
         first,
-        last,
-        times,
-    })
+        last: first,
+        times: Vec::new(),
+    };
+    for _ in 0..frames {
+        timed.push(frame(renderer, job)?);
+    }
+    Ok(timed)
+}
+
+impl Timed {
+    /// Add one timed frame.
+    fn push(&mut self, stats: RenderStats) {
+        self.times.push(stats.seconds);
+        self.last = stats;
+    }
 }
 
 /// The row of a prepared scene's timed frames.
-fn result(path: &Path, p: &Prepared, backend: BenchBackend, t: Timed) -> BenchResult {
+fn result(path: &Path, p: &Prepared, backend: BenchBackend, setup: Setup, t: Timed) -> BenchResult {
     let frame_s = if t.times.is_empty() {
         t.first.seconds
     } else {
@@ -201,8 +220,8 @@ fn result(path: &Path, p: &Prepared, backend: BenchBackend, t: Timed) -> BenchRe
         spp: p.scene.sampling.spp,
         parse_s: p.parse_s,
         build_s: p.build_s,
-        pipeline_s: t.pipeline_s,
-        upload_s: t.upload_s,
+        pipeline_s: setup.pipeline_s,
+        upload_s: setup.upload_s,
         first_frame_s: t.first.seconds,
         frame_s,
         rays: t.last.rays,
@@ -213,14 +232,9 @@ fn result(path: &Path, p: &Prepared, backend: BenchBackend, t: Timed) -> BenchRe
         triangles: stats.triangles,
         bytes_per_triangle: p.buffers.bytes_per_triangle(),
         peak_host_mib: peak_host_mib(),
-        shaders: None,
+        shaders: setup.shaders,
         paired_speedup: None,
     }
-}
-
-/// Where a context's shaders come from, for a row: `None` for the built-in ones.
-fn shader_dir_name(ctx: &GpuContext) -> Option<String> {
-    ctx.shader_dir().map(|d| d.path.display().to_string())
 }
 
 /// Bench one scene on one backend: `frames` frames after the first.
@@ -233,17 +247,10 @@ pub fn bench(
     accel: &AccelOptions,
 ) -> Result<BenchResult> {
     let p = prepare(path, accel)?;
-    let timed = match (backend, gpu) {
+    let (setup, timed) = match (backend, gpu) {
         (BenchBackend::Gpu, Some(ctx)) => {
-            let (mut r, job, pipeline_s, upload_s) = gpu_renderer(ctx, &p, options)?;
-            let timed = Timed {
-                pipeline_s,
-                upload_s,
-                ..time_frames(&mut r, &job, frames)?
-            };
-            let mut row = result(path, &p, backend, timed);
-            row.shaders = shader_dir_name(ctx);
-            return Ok(row);
+            let (mut r, job, setup) = gpu_renderer(ctx, &p, options)?;
+            (setup, time_frames(&mut r, &job, frames)?)
         }
         (BenchBackend::Gpu, None) => {
             return Err(crate::Error::Gpu("no GPU adapter to bench".into()));
@@ -252,10 +259,10 @@ pub fn bench(
             let (w, h) = (p.scene.image.width, p.scene.image.height);
             let job = Job::whole(w, h, &p.scene.sampling, options);
             let mut r = CpuRenderer::new(&p.buffers, &p.frame, Traversal::Bvh);
-            time_frames(&mut r, &job, frames)?
+            (Setup::default(), time_frames(&mut r, &job, frames)?)
         }
     };
-    Ok(result(path, &p, backend, timed))
+    Ok(result(path, &p, backend, setup, timed))
 }
 
 /// Bench one scene on the GPU twice in one process, `gpu`'s pipelines against
@@ -272,12 +279,10 @@ pub fn bench_against(
     accel: &AccelOptions,
 ) -> Result<[BenchResult; 2]> {
     let p = prepare(path, accel)?;
-    let (mut ra, job_a, pipeline_a, upload_a) = gpu_renderer(gpu, &p, options)?;
-    let (mut rb, job_b, pipeline_b, upload_b) = gpu_renderer(other, &p, options)?;
+    let (mut ra, job_a, setup_a) = gpu_renderer(gpu, &p, options)?;
+    let (mut rb, job_b, setup_b) = gpu_renderer(other, &p, options)?;
     let mut a = time_frames(&mut ra, &job_a, 0)?;
     let mut b = time_frames(&mut rb, &job_b, 0)?;
-    (a.pipeline_s, a.upload_s, b.pipeline_s, b.upload_s) =
-        (pipeline_a, upload_a, pipeline_b, upload_b);
     let mut ratios = Vec::new();
     for k in 0..frames {
         let (sa, sb) = if k % 2 == 0 {
@@ -287,15 +292,12 @@ pub fn bench_against(
             let sb = frame(&mut rb, &job_b)?;
             (frame(&mut ra, &job_a)?, sb)
         };
-        a.times.push(sa.seconds);
-        b.times.push(sb.seconds);
         ratios.push(sa.seconds / sb.seconds.max(1e-9));
-        (a.last, b.last) = (sa, sb);
+        a.push(sa);
+        b.push(sb);
     }
-    let mut row_a = result(path, &p, BenchBackend::Gpu, a);
-    row_a.shaders = shader_dir_name(gpu);
-    let mut row_b = result(path, &p, BenchBackend::Gpu, b);
-    row_b.shaders = shader_dir_name(other);
+    let row_a = result(path, &p, BenchBackend::Gpu, setup_a, a);
+    let mut row_b = result(path, &p, BenchBackend::Gpu, setup_b, b);
     row_b.paired_speedup = Some(median(ratios));
     Ok([row_a, row_b])
 }
