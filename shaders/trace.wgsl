@@ -86,7 +86,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
         }
         let local_weight = 1.0 - mat.reflectivity - mat.transparency;
         if local_weight > 0.0 {
-            color += task.weight * local_weight * shade_local(s, ray.dir, mat);
+            color += task.weight * local_weight * shade_local(s, ray.dir, mat, true);
         }
         if task.depth >= params.max_depth {
             continue;
@@ -114,24 +114,32 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
 }
 
 // The radiance along a camera ray when no secondary ray is traced (RAY_TREE off): the
-// same as `trace_radiance`'s first step.
+// same as `trace_radiance`'s first step. With PACKETS every lane shades, so that the
+// row's lanes stay together for the shadow rays: one whose ray missed (or whose
+// material has no local colour) shades a stand-in hit without tracing its shadow rays.
 fn trace_primary(ray: Ray) -> vec3<f32> {
     primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let hit = traverse(ray.origin, ray.dir, T_INF, false).hit;
-    if hit.object == NO_HIT {
-        return params.background;
+    var hit = traverse_row(ray.origin, ray.dir, T_INF, false, true).hit;
+    let found = hit.object != NO_HIT;
+    if !found {
+        if !PACKETS {
+            return params.background;
+        }
+        hit = Hit(1.0, 0.0, 0.0, 0u, 0u, PART_SURFACE);
     }
     let s = surface_at(ray, hit);
     let mat = materials[s.material];
-    if AOVS {
+    if AOVS && found {
         let albedo = surface_albedo(s, mat);
         primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
     }
     let local_weight = 1.0 - mat.reflectivity - mat.transparency;
-    if local_weight > 0.0 {
-        return local_weight * shade_local(s, ray.dir, mat);
+    var color = vec3<f32>(0.0);
+    if local_weight > 0.0 || PACKETS {
+        let local = shade_local(s, ray.dir, mat, found && local_weight > 0.0);
+        color = select(vec3<f32>(0.0), local_weight * local, local_weight > 0.0);
     }
-    return vec3<f32>(0.0);
+    return select(params.background, color, found);
 }
 
 @compute @workgroup_size(8, 8)
@@ -144,7 +152,10 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         wg.x * 8u + (lid.x & 3u) + 4u * (lid.y & 1u),
         wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
     );
-    if id.x >= tile.trace_size.x || id.y >= tile.trace_size.y {
+    // With PACKETS lanes beyond the window trace too (the row's lanes walk together,
+    // see shared/rows.wgsl) but write and count nothing.
+    let inside = id.x < tile.trace_size.x && id.y < tile.trace_size.y;
+    if !inside && !PACKETS {
         return;
     }
     let px = tile.trace_origin.x + id.x;
@@ -155,15 +166,19 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         let x = f32(px) + offset.x;
         let y = f32(py) + offset.y;
         let radiance = trace_radiance(camera_ray(x, y));
-        samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
-        if AOVS {
-            aov_samples[base + s] = primary_aov;
+        if inside {
+            samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
+            if AOVS {
+                aov_samples[base + s] = primary_aov;
+            }
         }
     }
     // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
     // know are added: every sample traces one camera ray, and without the ray tree there
     // are no secondary rays.
-    atomicAdd(&counters[0], shadow_rays);
+    if inside {
+        atomicAdd(&counters[0], shadow_rays);
+    }
     if RAY_TREE {
         atomicAdd(&counters[1], secondary_rays);
     }

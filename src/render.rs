@@ -153,6 +153,12 @@ impl Features {
         }
     }
 
+    /// Whether the trace stage may take the row packets (shared/rows.wgsl): one mesh in
+    /// world space over packed nodes, no secondary rays.
+    pub fn allows_packets(&self) -> bool {
+        !self.two_level && self.packed_nodes && !self.ray_tree
+    }
+
     /// What a scene's buffers and constants need.
     pub fn of(buffers: &SceneBuffers, params: &Params) -> Self {
         use crate::types::{NO_MATERIAL, NO_TEXTURE, OBJECT_MESH};

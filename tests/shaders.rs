@@ -4,9 +4,38 @@ use strahl::gpu::shaders::STAGES;
 
 #[test]
 fn every_stage_validates() {
+    let split = strahl::gpu::split::SplitLayout::unsplit();
     for stage in STAGES {
-        if let Err(e) = stage.validate() {
-            panic!("{e}");
+        for packets in [false, true] {
+            if let Err(e) = stage.validate_from(&split, packets, None) {
+                panic!("packets {packets}: {e}");
+            }
+        }
+    }
+}
+
+/// Without the row packets the trace stage uses no subgroup operation, so it runs on
+/// adapters without `Features::SUBGROUP` (the GL backend); its packet form does use them.
+#[test]
+fn only_the_packet_form_needs_subgroups() {
+    use naga::valid::{Capabilities, ValidationFlags, Validator};
+    let split = strahl::gpu::split::SplitLayout::unsplit();
+    let caps = Capabilities::all()
+        - Capabilities::SUBGROUP
+        - Capabilities::SUBGROUP_BARRIER
+        - Capabilities::SUBGROUP_VERTEX_STAGE;
+    for stage in STAGES {
+        for packets in [false, true] {
+            let source = stage.source_from(&split, packets, None);
+            let module = naga::front::wgsl::parse_str(&source).unwrap();
+            let valid = Validator::new(ValidationFlags::all(), caps).validate(&module);
+            let uses_subgroups = packets && stage.name == "trace";
+            assert_eq!(
+                valid.is_err(),
+                uses_subgroups,
+                "{} with packets {packets}: {valid:?}",
+                stage.name
+            );
         }
     }
 }
@@ -35,7 +64,11 @@ fn every_shader_file_is_part_of_a_stage() {
             }
         }
     }
-    let sources: Vec<String> = STAGES.iter().map(|s| s.source()).collect();
+    let split = strahl::gpu::split::SplitLayout::unsplit();
+    let sources: Vec<String> = STAGES
+        .iter()
+        .flat_map(|s| [false, true].map(|packets| s.source_from(&split, packets, None)))
+        .collect();
     for text in files {
         assert!(
             sources.iter().any(|s| s.contains(&text)),
@@ -77,12 +110,14 @@ fn a_shader_dir_of_the_shaders_gives_the_built_in_sources() {
         ShaderDir::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders")).unwrap();
     let split = SplitLayout::unsplit();
     for stage in STAGES {
-        assert_eq!(
-            stage.source_from(&split, Some(&dir)),
-            stage.source_with(&split),
-            "{}",
-            stage.name
-        );
+        for packets in [false, true] {
+            assert_eq!(
+                stage.source_from(&split, packets, Some(&dir)),
+                stage.source_from(&split, packets, None),
+                "{} with packets {packets}",
+                stage.name
+            );
+        }
     }
 }
 
@@ -98,7 +133,7 @@ fn a_shader_dir_with_a_changed_module_uses_it() {
     let loaded = ShaderDir::load(&dir).unwrap();
     let split = SplitLayout::unsplit();
     for stage in STAGES {
-        let source = stage.source_from(&split, Some(&loaded));
+        let source = stage.source_from(&split, false, Some(&loaded));
         assert_eq!(
             source.contains("// changed by the test"),
             stage.name == "trace",

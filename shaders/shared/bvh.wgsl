@@ -77,6 +77,31 @@ fn visit_packed_leaf(leaf: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result
     return false;
 }
 
+// Where a ray enters the boxes of a packed node's two children (`near`), and whether it
+// does so within [0, t_max] (`hit`, false for a missing child).
+struct ChildEntry {
+    near: vec2<f32>,
+    hit: vec2<bool>,
+}
+
+fn enter_children(n: PackedNode, origin: vec3<f32>, inv_d: vec3<f32>, t_max: f32) -> ChildEntry {
+    let lo_x = unpack2x16float(n.bounds_a.x);
+    let lo_y = unpack2x16float(n.bounds_a.y);
+    let lo_z = unpack2x16float(n.bounds_a.z);
+    let hi_x = unpack2x16float(n.bounds_a.w);
+    let hi_y = unpack2x16float(n.bounds_b_children.x);
+    let hi_z = unpack2x16float(n.bounds_b_children.y);
+    let tx0 = (lo_x - origin.x) * inv_d.x;
+    let tx1 = (hi_x - origin.x) * inv_d.x;
+    let ty0 = (lo_y - origin.y) * inv_d.y;
+    let ty1 = (hi_y - origin.y) * inv_d.y;
+    let tz0 = (lo_z - origin.z) * inv_d.z;
+    let tz1 = (hi_z - origin.z) * inv_d.z;
+    let near = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec2<f32>(0.0)));
+    let far = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec2<f32>(t_max)));
+    return ChildEntry(near, (near <= far) & (n.bounds_b_children.zw != vec2<u32>(PACKED_NONE)));
+}
+
 // `traverse` for a scene that is one mesh in world space, over its packed BVH: each
 // step loads one 32-byte node, tests both children's boxes at once, intersects leaf
 // children straight away and descends into the nearer interior child.
@@ -92,22 +117,10 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
                 break;
             }
             let n = packed_node_at(current);
-            let lo_x = unpack2x16float(n.bounds_a.x);
-            let lo_y = unpack2x16float(n.bounds_a.y);
-            let lo_z = unpack2x16float(n.bounds_a.z);
-            let hi_x = unpack2x16float(n.bounds_a.w);
-            let hi_y = unpack2x16float(n.bounds_b_children.x);
-            let hi_z = unpack2x16float(n.bounds_b_children.y);
             let children = n.bounds_b_children.zw;
-            let tx0 = (lo_x - origin.x) * inv_d.x;
-            let tx1 = (hi_x - origin.x) * inv_d.x;
-            let ty0 = (lo_y - origin.y) * inv_d.y;
-            let ty1 = (hi_y - origin.y) * inv_d.y;
-            let tz0 = (lo_z - origin.z) * inv_d.z;
-            let tz1 = (hi_z - origin.z) * inv_d.z;
-            let near = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec2<f32>(0.0)));
-            let far = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec2<f32>(result.hit.t)));
-            let hit = (near <= far) & (children != vec2<u32>(PACKED_NONE));
+            let entry = enter_children(n, origin, inv_d, result.hit.t);
+            let near = entry.near;
+            let hit = entry.hit;
             if hit.x && hit.y {
                 let left_first = enter_left_first(near.x, near.y, shadow);
                 current = select(children.y, children.x, left_first);

@@ -222,7 +222,8 @@ fn surface_albedo(s: Surface, mat: Material) -> vec3<f32> {
 }
 
 // The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
-fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
+// `live` false (only with PACKETS): a stand-in surface, whose shadow rays are not traced.
+fn shade_local(s: Surface, dir: vec3<f32>, mat: Material, live: bool) -> vec3<f32> {
     let tex = surface_texture(s, mat);
     let ambient = mat.ambient * tex;
     let diffuse = mat.diffuse * tex;
@@ -248,15 +249,18 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
             shadow_dir = l;
             t_max = T_INF;
         }
+        // Lights behind the surface cast no shadow ray; with PACKETS the lane still
+        // takes part in the row's walk (see shared/rows.wgsl).
+        let lit = live && dot(s.normal, l) > 0.0;
+        if !lit && !PACKETS {
+            continue;
+        }
+        shadow_rays += u32(lit);
+        let transmittance = traverse_row(origin, shadow_dir, t_max, true, lit).transmittance;
+        if !lit || transmittance == 0.0 {
+            continue;
+        }
         let n_dot_l = dot(s.normal, l);
-        if n_dot_l <= 0.0 {
-            continue;
-        }
-        shadow_rays += 1u;
-        let transmittance = traverse(origin, shadow_dir, t_max, true).transmittance;
-        if transmittance == 0.0 {
-            continue;
-        }
         let r = 2.0 * n_dot_l * s.normal - l;
         let r_dot_v = -dot(r, dir);
         var specular = vec3<f32>(0.0);

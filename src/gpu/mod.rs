@@ -25,6 +25,8 @@ pub struct GpuContext {
     pipelines: std::sync::Mutex<PipelineCache>,
     /// Shaders read at run time instead of the built-in ones (`STRAHL_SHADER_DIR`).
     shader_dir: Option<shaders::ShaderDir>,
+    /// Whether scenes that allow it are traced with row packets (shared/rows.wgsl).
+    packets: bool,
 }
 
 /// Compiled pipelines by the features and buffer split they were specialised to.
@@ -82,6 +84,12 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
     s
 }
 
+/// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
+/// node's 8 words in lanes 0-7 and reduces over exactly 8 lanes.
+pub fn packets_fit(min: u32, max: u32) -> bool {
+    min == 8 && max == 8
+}
+
 impl GpuContext {
     /// Open the adapter named by `WGPU_ADAPTER_NAME` (a case-insensitive substring), or
     /// the default one, with the adapter's own limits; with `STRAHL_SHADER_DIR` set, its
@@ -136,9 +144,13 @@ impl GpuContext {
             }
         };
         let info = adapter.get_info();
+        let subgroups = adapter.features() & wgpu::Features::SUBGROUP;
+        let packets = !subgroups.is_empty()
+            && packets_fit(info.subgroup_min_size, info.subgroup_max_size)
+            && std::env::var("STRAHL_PACKETS").map_or(true, |v| v.trim() != "0");
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("strahl"),
-            required_features: wgpu::Features::empty(),
+            required_features: subgroups,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
@@ -150,7 +162,28 @@ impl GpuContext {
             info,
             pipelines: Default::default(),
             shader_dir,
+            packets,
         })
+    }
+
+    /// Whether one-mesh scenes without secondary rays are traced with row packets: the 8
+    /// lanes of a subgroup walking the BVH together (shared/rows.wgsl). On where the
+    /// device has subgroups of exactly 8 lanes (lavapipe at its default 256 bits), unless
+    /// `STRAHL_PACKETS=0`.
+    pub fn packets(&self) -> bool {
+        self.packets
+    }
+
+    /// This context with the row packets off: every lane walks alone (for comparisons).
+    pub fn without_packets(mut self) -> Self {
+        self.packets = false;
+        self.pipelines = Default::default();
+        self
+    }
+
+    /// Whether the trace stage takes the row packets for a scene with `features`.
+    pub fn packets_for(&self, features: &crate::render::Features) -> bool {
+        self.packets && features.allows_packets()
     }
 
     /// The directory the pipelines' shaders come from, when not the built-in ones.
@@ -170,8 +203,15 @@ impl GpuContext {
             .entry((*features, *split))
             .or_insert_with(|| {
                 let constants = features.constants();
+                let packets = self.packets_for(features);
                 std::sync::Arc::new(Pipelines {
-                    trace: trace::pipeline(&self.device, &constants, split, self.shader_dir()),
+                    trace: trace::pipeline(
+                        &self.device,
+                        &constants,
+                        split,
+                        packets,
+                        self.shader_dir(),
+                    ),
                     reconstruct: reconstruct::pipeline(&self.device, &constants, self.shader_dir()),
                 })
             })

@@ -23,7 +23,7 @@ pub fn pipeline(
     StagePipeline::new(
         device,
         RECONSTRUCT_STAGE,
-        RECONSTRUCT_STAGE.source_from(&super::split::SplitLayout::unsplit(), dir),
+        RECONSTRUCT_STAGE.source_from(&super::split::SplitLayout::unsplit(), false, dir),
         &BINDINGS,
         constants,
     )

@@ -28,6 +28,15 @@ const BVH: Source = (
     "shared/bvh.wgsl",
     include_str!("../../shaders/shared/bvh.wgsl"),
 );
+const LANES: Source = (
+    "shared/lanes.wgsl",
+    include_str!("../../shaders/shared/lanes.wgsl"),
+);
+/// Takes the place of [`LANES`] where the trace stage uses row packets.
+const ROWS: Source = (
+    "shared/rows.wgsl",
+    include_str!("../../shaders/shared/rows.wgsl"),
+);
 const SHADE: Source = (
     "shared/shade.wgsl",
     include_str!("../../shaders/shared/shade.wgsl"),
@@ -54,7 +63,7 @@ pub struct Stage {
 pub const TRACE_STAGE: Stage = Stage {
     name: "trace",
     modules: &[
-        TYPES, FEATURES, RNG, CAMERA, INTERSECT, BVH, SHADE, SAMPLING, TRACE,
+        TYPES, FEATURES, RNG, CAMERA, INTERSECT, BVH, LANES, SHADE, SAMPLING, TRACE,
     ],
 };
 
@@ -82,8 +91,8 @@ impl ShaderDir {
     pub fn load(dir: &std::path::Path) -> crate::Result<Self> {
         let mut texts: Vec<(&'static str, String)> = Vec::new();
         for stage in STAGES {
-            for (module, _) in stage.modules {
-                if texts.iter().any(|(m, _)| m == module) {
+            for (module, _) in stage.modules(false).chain(stage.modules(true)) {
+                if texts.iter().any(|(m, _)| *m == module) {
                     continue;
                 }
                 let path = dir.join(module);
@@ -98,9 +107,11 @@ impl ShaderDir {
         };
         let split = super::split::SplitLayout::unsplit();
         for stage in STAGES {
-            stage
-                .validate_from(&split, Some(&out))
-                .map_err(|e| crate::Error::Gpu(format!("shaders in {}: {e}", dir.display())))?;
+            for packets in [false, true] {
+                stage
+                    .validate_from(&split, packets, Some(&out))
+                    .map_err(|e| crate::Error::Gpu(format!("shaders in {}: {e}", dir.display())))?;
+            }
         }
         Ok(out)
     }
@@ -123,8 +134,16 @@ impl ShaderDir {
 }
 
 impl Stage {
+    /// The stage's modules in order; with `packets`, shared/rows.wgsl (the row packets)
+    /// in place of shared/lanes.wgsl.
+    pub fn modules(&self, packets: bool) -> impl Iterator<Item = Source> + '_ {
+        self.modules
+            .iter()
+            .map(move |&m| if packets && m == LANES { ROWS } else { m })
+    }
+
     /// The complete WGSL source of the stage, with its geometry arrays in one binding
-    /// each.
+    /// each and each lane walking alone.
     pub fn source(&self) -> String {
         self.source_with(&super::split::SplitLayout::unsplit())
     }
@@ -132,21 +151,23 @@ impl Stage {
     /// The complete WGSL source of the stage with the geometry arrays cut as `split`
     /// says (only the trace stage reads them).
     pub fn source_with(&self, split: &super::split::SplitLayout) -> String {
-        self.source_from(split, None)
+        self.source_from(split, false, None)
     }
 
-    /// [`source_with`](Self::source_with), with the modules read from `dir` when given
+    /// [`source_with`](Self::source_with), with the row packets when `packets` (the
+    /// device needs `Features::SUBGROUP`) and with the modules read from `dir` when given
     /// instead of the built-in ones.
     pub fn source_from(
         &self,
         split: &super::split::SplitLayout,
+        packets: bool,
         dir: Option<&ShaderDir>,
     ) -> String {
         let mut out = String::new();
         if self.name == TRACE_STAGE.name {
             out.push_str(&split.wgsl());
         }
-        for (path, text) in self.modules {
+        for (path, text) in self.modules(packets) {
             out.push_str("// ---- ");
             out.push_str(path);
             out.push_str(" ----\n");
@@ -163,16 +184,18 @@ impl Stage {
 
     /// [`validate`](Self::validate) the stage with its geometry arrays cut as `split` says.
     pub fn validate_with(&self, split: &super::split::SplitLayout) -> Result<naga::Module, String> {
-        self.validate_from(split, None)
+        self.validate_from(split, false, None)
     }
 
-    /// [`validate_with`](Self::validate_with) over the modules of `dir` when given.
+    /// [`validate_with`](Self::validate_with), with the row packets when `packets`, over
+    /// the modules of `dir` when given.
     pub fn validate_from(
         &self,
         split: &super::split::SplitLayout,
+        packets: bool,
         dir: Option<&ShaderDir>,
     ) -> Result<naga::Module, String> {
-        let source = self.source_from(split, dir);
+        let source = self.source_from(split, packets, dir);
         let module = naga::front::wgsl::parse_str(&source)
             .map_err(|e| format!("{}: {}", self.name, e.emit_to_string(&source)))?;
         naga::valid::Validator::new(

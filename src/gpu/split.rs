@@ -19,6 +19,10 @@ pub struct SplitArray {
     pub binding: u32,
     /// Bytes per element.
     pub stride: u64,
+    /// For the arrays that the packet walk (shared/rows.wgsl) loads a word at a time: the
+    /// name of the word loader `fn NAME(i: u32, k: u32) -> u32`, and the WGSL statements
+    /// that set `w` to word `k` of the element `(*e)`. Empty for the others.
+    pub word: (&'static str, &'static str),
 }
 
 /// The trace stage's splittable arrays, in this order everywhere.
@@ -29,6 +33,7 @@ pub const ARRAYS: [SplitArray; 5] = [
         loader: "node_at",
         binding: 2,
         stride: 32,
+        word: ("", ""),
     },
     SplitArray {
         name: "triangles",
@@ -36,6 +41,19 @@ pub const ARRAYS: [SplitArray; 5] = [
         loader: "triangle_at",
         binding: 3,
         stride: 48,
+        // Words 0-2: v0, 3-5: e1, 6-8: e2, 9: the material.
+        word: (
+            "triangle_word",
+            "if k < 3u {
+        w = bitcast<u32>((*e).v0[k]);
+    } else if k < 6u {
+        w = bitcast<u32>((*e).e1[k - 3u]);
+    } else if k < 9u {
+        w = bitcast<u32>((*e).e2[k - 6u]);
+    } else {
+        w = (*e).material;
+    }",
+        ),
     },
     SplitArray {
         name: "shading",
@@ -43,6 +61,7 @@ pub const ARRAYS: [SplitArray; 5] = [
         loader: "shading_at",
         binding: 4,
         stride: 16,
+        word: ("", ""),
     },
     SplitArray {
         name: "vertices",
@@ -50,6 +69,7 @@ pub const ARRAYS: [SplitArray; 5] = [
         loader: "vertex_at",
         binding: 5,
         stride: 32,
+        word: ("", ""),
     },
     SplitArray {
         name: "packed_nodes",
@@ -57,6 +77,15 @@ pub const ARRAYS: [SplitArray; 5] = [
         loader: "packed_node_at",
         binding: 15,
         stride: 32,
+        // Words 0-3: bounds_a, 4-7: bounds_b_children.
+        word: (
+            "packed_node_word",
+            "if k < 4u {
+        w = (*e).bounds_a[k];
+    } else {
+        w = (*e).bounds_b_children[k - 4u];
+    }",
+        ),
     },
 ];
 
@@ -141,30 +170,39 @@ impl SplitLayout {
                     a.name, a.ty
                 );
             }
-            if chunks == 1 {
-                let _ = writeln!(
-                    s,
-                    "fn {}(i: u32) -> {} {{\n    return {}[i];\n}}",
-                    a.loader, a.ty, a.name
-                );
-            } else {
+            let element = |body: &str| {
+                if chunks == 1 {
+                    return format!("    let j = i;\n    {}\n", body.replace("{c}", ""));
+                }
                 let mask = (1u64 << shift) - 1;
-                let _ = writeln!(
-                    s,
-                    "fn {}(i: u32) -> {} {{\n    let j = i & {mask}u;\n    switch i >> {shift}u {{",
-                    a.loader, a.ty
-                );
+                let mut f = format!("    let j = i & {mask}u;\n    switch i >> {shift}u {{\n");
                 for c in 1..chunks {
                     let _ = writeln!(
-                        s,
-                        "        case {c}u: {{\n            return {}_{c}[j];\n        }}",
-                        a.name
+                        f,
+                        "        case {c}u: {{\n            {}\n        }}",
+                        body.replace("{c}", &format!("_{c}"))
                     );
                 }
                 let _ = writeln!(
+                    f,
+                    "        default: {{\n            {}\n        }}\n    }}",
+                    body.replace("{c}", "")
+                );
+                f
+            };
+            let _ = writeln!(
+                s,
+                "fn {}(i: u32) -> {} {{\n{}}}",
+                a.loader,
+                a.ty,
+                element(&format!("return {}{{c}}[j];", a.name))
+            );
+            let (word_loader, word_body) = a.word;
+            if !word_loader.is_empty() {
+                let _ = writeln!(
                     s,
-                    "        default: {{\n            return {}[j];\n        }}\n    }}\n}}",
-                    a.name
+                    "fn {word_loader}(i: u32, k: u32) -> u32 {{\n    var w = 0u;\n{}    return w;\n}}",
+                    element(&format!("let e = &{}{{c}}[j];\n    {word_body}", a.name))
                 );
             }
         }

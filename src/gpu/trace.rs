@@ -19,12 +19,13 @@ const BINDINGS: [(u32, Kind); 11] = [
     (14, Kind::ReadWrite),
 ];
 
-/// The trace stage's pipeline, with its geometry arrays cut as `split` says, from the
-/// shaders in `dir` when given.
+/// The trace stage's pipeline, with its geometry arrays cut as `split` says, with the
+/// row packets when `packets`, from the shaders in `dir` when given.
 pub fn pipeline(
     device: &wgpu::Device,
     constants: &[(&str, f64)],
     split: &SplitLayout,
+    packets: bool,
     dir: Option<&ShaderDir>,
 ) -> StagePipeline {
     let mut bindings = BINDINGS.to_vec();
@@ -33,7 +34,7 @@ pub fn pipeline(
     StagePipeline::new(
         device,
         TRACE_STAGE,
-        TRACE_STAGE.source_from(split, dir),
+        TRACE_STAGE.source_from(split, packets, dir),
         &bindings,
         constants,
     )

@@ -1,0 +1,160 @@
+//! Row packets (shared/rows.wgsl): where the device has subgroups of 8 lanes (lavapipe),
+//! one-mesh scenes without secondary rays are traced by rows of 8 lanes walking the BVH
+//! together. Their images and ray counts must be the CPU twin's and the per-lane walk's,
+//! also in rows that are only partly live: lanes beyond the image's edge, camera rays that
+//! miss, lights behind the surface, transparent shadows, materials without local colour.
+
+mod common;
+
+use strahl::buffers::{AccelOptions, SceneBuffers};
+use strahl::gpu::GpuContext;
+use strahl::render::{Backend, RenderOptions, render_scene};
+use strahl::scene::Scene;
+
+/// A torus over a floor (half of it: the image shows its edge) at an image size that is no multiple of 8, seen from where
+/// much of the image is background, lit from the side (half the torus faces away from
+/// the point light) and from above; `floor` is the floor's material.
+fn scene(floor: &str) -> Scene {
+    let text = format!(
+        r#"
+[image]
+width = 45
+height = 29
+background = [0.2, 0.3, 0.4]
+ambient = [0.2, 0.2, 0.2]
+max_depth = 0
+
+[camera]
+position = [0.0, 2.2, 5.5]
+look_at = [0.0, 0.3, 0.0]
+fov = 45.0
+
+[materials.torus]
+ambient = [0.3, 0.1, 0.1]
+diffuse = [0.8, 0.2, 0.1]
+specular = [0.4, 0.4, 0.4]
+shininess = 20.0
+
+[materials.floor]
+{floor}
+
+[[lights]]
+type = "point"
+position = [4.0, 1.0, 0.5]
+color = [1.0, 1.0, 1.0]
+
+[[lights]]
+type = "directional"
+direction = [-0.2, -1.0, -0.4]
+color = [0.5, 0.5, 0.5]
+
+[[objects]]
+type = "mesh"
+file = "assets/torus.obj"
+material = "torus"
+transform = [{{ rotate = [70.0, 0.0, 0.0] }}, {{ translate = [0.0, 0.6, 0.0] }}]
+
+[[objects]]
+type = "triangle"
+vertices = [[-50.0, 0.0, -50.0], [50.0, 0.0, 50.0], [50.0, 0.0, -50.0]]
+material = "floor"
+"#
+    );
+    Scene::from_toml(&text, &common::root().join("packets.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+const FLOORS: [(&str, &str); 3] = [
+    (
+        "opaque",
+        "ambient = [0.2, 0.2, 0.2]\ndiffuse = [0.6, 0.6, 0.6]",
+    ),
+    (
+        "transparent",
+        "ambient = [0.2, 0.2, 0.2]\ndiffuse = [0.6, 0.6, 0.6]\ntransparency = 0.5",
+    ),
+    // No local colour at max_depth 0: the pixel is black, its shadow rays not traced.
+    ("mirror", "reflect = 1.0"),
+];
+
+/// Whether `ctx` traces `scene` with the row packets.
+fn takes_packets(ctx: &GpuContext, scene: &Scene) -> bool {
+    let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
+    let frame = strahl::render::frame(
+        scene,
+        &buffers,
+        scene.image.width,
+        scene.image.height,
+        0,
+        &scene.sampling,
+    );
+    ctx.packets_for(&frame.features)
+}
+
+#[test]
+fn row_packets_match_the_cpu_twin_and_the_per_lane_walk() {
+    let Some(gpu) = common::gpu() else { return };
+    let ci = std::env::var("CI").is_ok_and(|v| v == "true" || v == "1");
+    if gpu.info.name.contains("llvmpipe") && ci {
+        assert!(
+            gpu.packets(),
+            "lavapipe has 8-lane subgroups: packets should be on"
+        );
+    }
+    if !gpu.packets() {
+        common::skip(&format!(
+            "the row packet comparison: {} has no 8-lane subgroups",
+            gpu.info.name
+        ));
+        return;
+    }
+    let lanes = GpuContext::new().unwrap().without_packets();
+    let options = RenderOptions {
+        tile_size: 16,
+        batch_spp: 2,
+    };
+    for (name, floor) in FLOORS {
+        let mut scene = scene(floor);
+        scene.sampling.spp = 2;
+        assert!(takes_packets(gpu, &scene), "{name}: packets not taken");
+        assert!(!takes_packets(&lanes, &scene));
+        let run = |backend| {
+            let (film, stats, _) =
+                render_scene(&scene, &AccelOptions::default(), backend, &options)
+                    .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let image = common::Rendered {
+                width: scene.image.width,
+                height: scene.image.height,
+                pixels: film.radiance(),
+            };
+            (image, stats.rays)
+        };
+        let (packets, packet_rays) = run(Backend::Gpu(gpu));
+        let (per_lane, lane_rays) = run(Backend::Gpu(&lanes));
+        let (cpu, cpu_rays) = run(Backend::Cpu(strahl::cpu::Traversal::Bvh));
+        common::assert_images_close(&format!("packets-{name}"), &packets, &cpu, 0.5, 2, 0.999);
+        common::assert_images_close(
+            &format!("packets-{name}-lanes"),
+            &packets,
+            &per_lane,
+            0.0,
+            0,
+            1.0,
+        );
+        let background = packets
+            .pixels
+            .iter()
+            .filter(|p| (p[2] - 0.4).abs() < 1e-6)
+            .count();
+        assert!(background > 100, "{name}: {background} background pixels");
+        assert_eq!(packet_rays.primary, cpu_rays.primary, "{name}");
+        assert_eq!(packet_rays.shadow, lane_rays.shadow, "{name}: shadow rays");
+        let tolerance = cpu_rays.shadow / 1000 + 2;
+        assert!(
+            packet_rays.shadow.abs_diff(cpu_rays.shadow) <= tolerance,
+            "{name}: shadow rays: CPU {}, GPU {}",
+            cpu_rays.shadow,
+            packet_rays.shadow
+        );
+        assert_eq!(packet_rays.secondary, 0, "{name}");
+    }
+}
