@@ -36,15 +36,12 @@ fn row_node(i: u32, lane: u32) -> PackedNode {
     );
 }
 
-// Triangle `i`, the same in every lane (its words 0-7 from lanes 0-7, then word 8, the
-// last edge's z, and the material only where shadows need it).
+// Triangle `i`, the same in every lane: lanes 0-7 load v0, e1 and the x and y of e2
+// (words 0-2, 4-6, 8, 9 of its 12), then the last edge's z (word 10) and the material
+// (word 3).
 fn row_triangle(i: u32, lane: u32) -> Triangle {
-    let w = bitcast<f32>(triangle_word(i, lane));
-    var rest = 8u;
-    if TRANSPARENT_SHADOWS {
-        rest += lane & 1u;
-    }
-    let w2 = triangle_word(i, rest);
+    let w = bitcast<f32>(triangle_word(i, lane + lane / 3u));
+    let w2 = triangle_word(i, select(10u, 3u, (lane & 1u) == 1u));
     return Triangle(
         vec3<f32>(subgroupBroadcast(w, 0u), subgroupBroadcast(w, 1u), subgroupBroadcast(w, 2u)),
         subgroupBroadcast(w2, 1u),

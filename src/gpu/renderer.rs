@@ -71,7 +71,8 @@ impl<'a> GpuRenderer<'a> {
         };
         // The geometry arrays, each cut into chunks that fit one binding.
         let split = SplitLayout::for_buffers(buffers, max_binding);
-        let storage_bindings = 9 + split.all_bindings().len() as u32;
+        let packets = ctx.packets_for(&frame.features);
+        let storage_bindings = 9 + split.all_bindings(packets).len() as u32;
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
         if storage_bindings > allowed {
             return Err(Error::Gpu(format!(
@@ -96,6 +97,22 @@ impl<'a> GpuRenderer<'a> {
                     chunk
                 };
                 geometry.push((binding, storage(label, data)?));
+            }
+        }
+        // The row packets read some arrays a word at a time, through `array<u32>` views
+        // of the same chunks.
+        let mut views: Vec<(u32, usize)> = Vec::new();
+        if packets {
+            for k in 0..split::ARRAYS.len() {
+                let first = split.bindings(k)[0];
+                let at = geometry.iter().position(|g| g.0 == first).expect("bound");
+                views.extend(
+                    split
+                        .view_bindings(k)
+                        .into_iter()
+                        .enumerate()
+                        .map(|(c, b)| (b, at + c)),
+                );
             }
         }
         let objects = storage("objects", &non_empty(&buffers.objects))?;
@@ -217,6 +234,7 @@ impl<'a> GpuRenderer<'a> {
             (14, &aov_samples),
         ];
         trace_bindings.extend(geometry.iter().map(|(b, buf)| (*b, buf)));
+        trace_bindings.extend(views.iter().map(|&(b, at)| (b, &geometry[at].1)));
         let trace_group = pipelines.trace.bind_group(device, &trace_bindings);
         let reconstruct_group = pipelines.reconstruct.bind_group(
             device,

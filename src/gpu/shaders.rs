@@ -165,7 +165,7 @@ impl Stage {
     ) -> String {
         let mut out = String::new();
         if self.name == TRACE_STAGE.name {
-            out.push_str(&split.wgsl());
+            out.push_str(&split.wgsl(packets));
         }
         for (path, text) in self.modules(packets) {
             out.push_str("// ---- ");

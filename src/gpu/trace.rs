@@ -29,7 +29,12 @@ pub fn pipeline(
     dir: Option<&ShaderDir>,
 ) -> StagePipeline {
     let mut bindings = BINDINGS.to_vec();
-    bindings.extend(split.all_bindings().into_iter().map(|b| (b, Kind::Read)));
+    bindings.extend(
+        split
+            .all_bindings(packets)
+            .into_iter()
+            .map(|b| (b, Kind::Read)),
+    );
     bindings.sort_by_key(|b| b.0);
     StagePipeline::new(
         device,
