@@ -176,9 +176,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
     // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
     // know are added: every sample traces one camera ray, and without the ray tree there
     // are no secondary rays.
-    if inside {
-        atomicAdd(&counters[0], shadow_rays);
-    }
+    add_shadow_rays(select(0u, shadow_rays, inside));
     if RAY_TREE {
         atomicAdd(&counters[1], secondary_rays);
     }

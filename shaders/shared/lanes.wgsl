@@ -4,6 +4,11 @@
 
 const PACKETS: bool = false;
 
+// Add this lane's shadow rays to the count.
+fn add_shadow_rays(n: u32) {
+    atomicAdd(&counters[0], n);
+}
+
 // Trace this lane's ray (`live`); a lane without one (`live` false, which only the row
 // packets ask for) traces nothing.
 fn traverse_row(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {

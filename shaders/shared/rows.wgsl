@@ -27,6 +27,16 @@ fn row_sum(x: i32) -> i32 {
         + subgroupBroadcast(x, 4u) + subgroupBroadcast(x, 5u) + subgroupBroadcast(x, 6u) + subgroupBroadcast(x, 7u);
 }
 
+// Add the row's shadow rays to the count with one atomic (llvmpipe runs an atomic
+// lane by lane). Called by all lanes of the row together.
+fn add_shadow_rays(n: u32) {
+    let total = subgroupBroadcast(n, 0u) + subgroupBroadcast(n, 1u) + subgroupBroadcast(n, 2u) + subgroupBroadcast(n, 3u)
+        + subgroupBroadcast(n, 4u) + subgroupBroadcast(n, 5u) + subgroupBroadcast(n, 6u) + subgroupBroadcast(n, 7u);
+    if subgroupExclusiveAdd(1u) == 0u {
+        atomicAdd(&counters[0], total);
+    }
+}
+
 // Packed node `i`, the same in every lane; `lane` is this lane's index in the row.
 fn row_node(i: u32, lane: u32) -> PackedNode {
     let w = packed_node_word(i, lane);
