@@ -73,6 +73,8 @@ pub struct BenchResult {
     pub peak_host_mib: f64,
     /// The directory the GPU shaders were read from (`None`: the built-in ones).
     pub shaders: Option<String>,
+    /// Whether the GPU traced with row packets (shared/rows.wgsl); false on the CPU.
+    pub packets: bool,
     /// With `--against-shaders`, on the second row: the median over frame pairs of the
     /// first row's frame time over this row's (above 1: this row is faster).
     pub paired_speedup: Option<f64>,
@@ -141,6 +143,7 @@ struct Setup {
     pipeline_s: f64,
     upload_s: f64,
     shaders: Option<String>,
+    packets: bool,
 }
 
 /// A GPU renderer for a prepared scene, with the job it renders.
@@ -169,6 +172,7 @@ fn gpu_renderer<'a>(
             pipeline_s,
             upload_s,
             shaders,
+            packets: ctx.packets_for(&p.frame.features),
         },
     ))
 }
@@ -233,6 +237,7 @@ fn result(path: &Path, p: &Prepared, backend: BenchBackend, setup: Setup, t: Tim
         bytes_per_triangle: p.buffers.bytes_per_triangle(),
         peak_host_mib: peak_host_mib(),
         shaders: setup.shaders,
+        packets: setup.packets,
         paired_speedup: None,
     }
 }
@@ -321,7 +326,7 @@ impl BenchResult {
     /// and the other numbers.
     pub fn json(&self) -> String {
         format!(
-            "{{\"scene\":{},\"backend\":\"{}\",\"adapter\":{},\"width\":{},\"height\":{},\"spp\":{},\"parse_s\":{:.6},\"build_s\":{:.6},\"pipeline_s\":{:.6},\"upload_s\":{:.6},\"first_frame_s\":{:.6},\"frame_s\":{:.6},\"rays_primary\":{},\"rays_shadow\":{},\"rays_secondary\":{},\"mrays_per_s\":{:.3},\"sah_cost\":{:.3},\"nodes\":{},\"leaf_histogram\":{:?},\"triangles\":{},\"bytes_per_triangle\":{:.1},\"peak_host_mib\":{:.1},\"shaders\":{},\"paired_speedup\":{}}}",
+            "{{\"scene\":{},\"backend\":\"{}\",\"adapter\":{},\"width\":{},\"height\":{},\"spp\":{},\"parse_s\":{:.6},\"build_s\":{:.6},\"pipeline_s\":{:.6},\"upload_s\":{:.6},\"first_frame_s\":{:.6},\"frame_s\":{:.6},\"rays_primary\":{},\"rays_shadow\":{},\"rays_secondary\":{},\"mrays_per_s\":{:.3},\"sah_cost\":{:.3},\"nodes\":{},\"leaf_histogram\":{:?},\"triangles\":{},\"bytes_per_triangle\":{:.1},\"peak_host_mib\":{:.1},\"shaders\":{},\"packets\":{},\"paired_speedup\":{}}}",
             json_string(&self.scene),
             self.backend.name(),
             json_string(&self.adapter),
@@ -345,6 +350,7 @@ impl BenchResult {
             self.bytes_per_triangle,
             self.peak_host_mib,
             self.shaders.as_deref().map_or("null".into(), json_string),
+            self.packets,
             self.paired_speedup
                 .map_or("null".into(), |x| format!("{x:.4}"))
         )
@@ -389,6 +395,9 @@ impl BenchResult {
     /// The text lines about the shaders used, when not the built-in ones or paired.
     fn shaders_text(&self) -> String {
         let mut s = String::new();
+        if self.packets {
+            s += "  traversal: row packets (8 lanes walk the BVH together)\n";
+        }
         if let Some(dir) = &self.shaders {
             s += &format!("  shaders from {dir}\n");
         }

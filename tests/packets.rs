@@ -15,7 +15,14 @@ use strahl::scene::Scene;
 /// much of the image is background, lit from the side (half the torus faces away from
 /// the point light) and from above; `floor` is the floor's material.
 fn scene(floor: &str) -> Scene {
-    let text = format!(
+    Scene::from_toml(&scene_text(floor), &common::root().join("packets.toml"))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The text of [`scene`]'s file (its mesh found from the repository root).
+fn scene_text(floor: &str) -> String {
+    let torus = common::root().join("assets/torus.obj");
+    format!(
         r#"
 [image]
 width = 45
@@ -50,7 +57,7 @@ color = [0.5, 0.5, 0.5]
 
 [[objects]]
 type = "mesh"
-file = "assets/torus.obj"
+file = "{torus}"
 material = "torus"
 transform = [{{ rotate = [70.0, 0.0, 0.0] }}, {{ translate = [0.0, 0.6, 0.0] }}]
 
@@ -58,9 +65,9 @@ transform = [{{ rotate = [70.0, 0.0, 0.0] }}, {{ translate = [0.0, 0.6, 0.0] }}]
 type = "triangle"
 vertices = [[-50.0, 0.0, -50.0], [50.0, 0.0, 50.0], [50.0, 0.0, -50.0]]
 material = "floor"
-"#
-    );
-    Scene::from_toml(&text, &common::root().join("packets.toml")).unwrap_or_else(|e| panic!("{e}"))
+"#,
+        torus = torus.display()
+    )
 }
 
 const FLOORS: [(&str, &str); 3] = [
@@ -156,5 +163,39 @@ fn row_packets_match_the_cpu_twin_and_the_per_lane_walk() {
             packet_rays.shadow
         );
         assert_eq!(packet_rays.secondary, 0, "{name}");
+    }
+}
+
+/// `strahl bench` says which rows took the row packets: on lavapipe the GPU row of a
+/// one-mesh scene, never a CPU row nor a scene with several objects.
+#[test]
+fn bench_rows_say_whether_they_took_packets() {
+    let Some(gpu) = common::gpu() else { return };
+    let dir = common::output_dir().join("packets-bench");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mesh = dir.join("torus.toml");
+    std::fs::write(&mesh, scene_text(FLOORS[0].1)).unwrap();
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .arg("bench")
+        .arg(&mesh)
+        .arg(common::root().join("scenes/example.toml"))
+        .args(["--backend", "both", "--frames", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let rows: Vec<&str> = stdout.lines().collect();
+    assert_eq!(rows.len(), 4, "{stdout}");
+    for row in rows {
+        let want =
+            row.contains("torus.toml") && row.contains("\"backend\":\"gpu\"") && gpu.packets();
+        assert!(
+            row.contains(&format!("\"packets\":{want}")),
+            "packets should be {want}: {row}"
+        );
     }
 }
