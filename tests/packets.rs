@@ -182,11 +182,7 @@ fn bench_rows_say_whether_they_took_packets() {
         .args(["--backend", "both", "--frames", "1", "--json"])
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     let stdout = String::from_utf8_lossy(&output.stdout);
     let rows: Vec<&str> = stdout.lines().collect();
     assert_eq!(rows.len(), 4, "{stdout}");

@@ -273,11 +273,7 @@ fn sampling_flags_override_the_scene_file() {
             .current_dir(common::root())
             .output()
             .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        common::assert_success(&output);
         image::open(&out).unwrap().to_rgb8().into_raw()
     };
     let base = run(&[], "flags-base.png");

@@ -67,11 +67,7 @@ fn the_study_command_writes_everything() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     for file in [
         "reference.png",
         "sheet_samplers.png",

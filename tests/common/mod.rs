@@ -40,6 +40,15 @@ pub fn skip(reason: &str) {
     let _ = writeln!(std::io::stderr(), "skipping {reason}");
 }
 
+/// Fail with the command's stderr unless it exited successfully.
+pub fn assert_success(output: &std::process::Output) {
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
 /// Load a scene from the repository (path relative to the root).
 pub fn scene(path: &str) -> Scene {
     Scene::load(&root().join(path)).unwrap_or_else(|e| panic!("{e}"))
