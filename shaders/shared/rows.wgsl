@@ -3,7 +3,8 @@
 // boxes, so that a node is loaded once per row instead of once per lane: lane k loads
 // word k and broadcasts hand the words to the others. llvmpipe turns every word of a
 // load with a per-lane address into a loop over the lanes, so a node costs one such loop
-// instead of eight (+25% on lavapipe, paired, bunny and dragon).
+// instead of eight (lavapipe, bunny / dragon: 7.2 / 8.6 -> 10.2 / 11.9 Mrays/s, see
+// docs/performance.md).
 //
 // This module replaces shared/lanes.wgsl (each lane walks alone) where the host chose
 // it (src/gpu/mod.rs: subgroups of exactly 8 lanes; the scene one mesh in world space

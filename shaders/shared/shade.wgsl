@@ -251,7 +251,8 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material, live: bool) -> vec3<f3
         }
         // Lights behind the surface cast no shadow ray; with PACKETS the lane still
         // takes part in the row's walk (see shared/rows.wgsl).
-        let lit = live && dot(s.normal, l) > 0.0;
+        let n_dot_l = dot(s.normal, l);
+        let lit = live && n_dot_l > 0.0;
         if !lit && !PACKETS {
             continue;
         }
@@ -260,7 +261,6 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material, live: bool) -> vec3<f3
         if !lit || transmittance == 0.0 {
             continue;
         }
-        let n_dot_l = dot(s.normal, l);
         let r = 2.0 * n_dot_l * s.normal - l;
         let r_dot_v = -dot(r, dir);
         var specular = vec3<f32>(0.0);
