@@ -86,7 +86,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
         }
         let local_weight = 1.0 - mat.reflectivity - mat.transparency;
         if local_weight > 0.0 {
-            color += task.weight * local_weight * shade_local(s, ray.dir, mat, true);
+            color += task.weight * local_weight * shade_local(s, ray.dir, mat);
         }
         if task.depth >= params.max_depth {
             continue;
@@ -113,37 +113,118 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
     return color;
 }
 
-// The radiance along a camera ray when no secondary ray is traced (RAY_TREE off): the
-// same as `trace_radiance`'s first step. With PACKETS every lane shades, so that the
-// row's lanes stay together for the shadow rays: one whose ray missed (or whose
-// material has no local colour) shades a stand-in hit without tracing its shadow rays.
-fn trace_primary(ray: Ray) -> vec3<f32> {
-    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    var hit = traverse_row(ray.origin, ray.dir, T_INF, false, true).hit;
+// What a camera ray found: the surface and its material (with PACKETS a stand-in, the
+// first triangle, where it missed), and its local colour's weight.
+struct Primary {
+    s: Surface,
+    mat: Material,
+    found: bool,
+    local_weight: f32,
+}
+
+fn primary_at(ray: Ray, first_hit: Hit) -> Primary {
+    var hit = first_hit;
     let found = hit.object != NO_HIT;
     if !found {
-        if !PACKETS {
-            return params.background;
-        }
         hit = Hit(1.0, 0.0, 0.0, 0u, 0u, PART_SURFACE);
     }
     let s = surface_at(ray, hit);
     let mat = materials[s.material];
-    if AOVS && found {
-        let albedo = surface_albedo(s, mat);
-        primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
+    return Primary(s, mat, found, 1.0 - mat.reflectivity - mat.transparency);
+}
+
+// The AOV sample of a camera ray's first hit at distance `t`.
+fn primary_aov_of(p: Primary, t: f32) -> AovSample {
+    if !p.found {
+        return AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     }
-    let local_weight = 1.0 - mat.reflectivity - mat.transparency;
-    var color = vec3<f32>(0.0);
-    if local_weight > 0.0 || PACKETS {
-        let local = shade_local(s, ray.dir, mat, found && local_weight > 0.0);
-        color = select(vec3<f32>(0.0), local_weight * local, local_weight > 0.0);
+    let albedo = surface_albedo(p.s, p.mat);
+    return AovSample(t, p.s.normal.x, p.s.normal.y, p.s.normal.z, albedo.r, albedo.g, albedo.b);
+}
+
+// The radiance along a camera ray when no secondary ray is traced (RAY_TREE off): the
+// same as `trace_radiance`'s first step.
+fn trace_primary(ray: Ray) -> vec3<f32> {
+    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let hit = traverse(ray.origin, ray.dir, T_INF, false).hit;
+    if hit.object == NO_HIT {
+        return params.background;
     }
-    return select(params.background, color, found);
+    let p = primary_at(ray, hit);
+    if AOVS {
+        primary_aov = primary_aov_of(p, hit.t);
+    }
+    if p.local_weight > 0.0 {
+        return p.local_weight * shade_local(p.s, ray.dir, p.mat);
+    }
+    return vec3<f32>(0.0);
+}
+
+// The second pixel's AOV sample (with PACKETS).
+var<private> primary_aov_b: AovSample;
+
+// `trace_primary` for a lane's two pixels (with PACKETS, RAY_TREE off), each camera ray
+// traced where `live`: both rays in one walk of the row, then each light's two shadow
+// rays in one more. Every lane of the row takes part in every walk.
+fn trace_pair(ray0: Ray, ray1: Ray, live0: bool, live1: bool) -> Pair {
+    let t = traverse_row2(ray0.origin, ray0.dir, T_INF, live0, ray1.origin, ray1.dir, T_INF, live1, false);
+    let p0 = primary_at(ray0, t.a.hit);
+    let p1 = primary_at(ray1, t.b.hit);
+    if AOVS {
+        primary_aov = primary_aov_of(p0, t.a.hit.t);
+        primary_aov_b = primary_aov_of(p1, t.b.hit.t);
+    }
+    let lit0 = p0.found && p0.local_weight > 0.0;
+    let lit1 = p1.found && p1.local_weight > 0.0;
+    let c = shade_pair(p0.s, p1.s, ray0.dir, ray1.dir, p0.mat, p1.mat, lit0, lit1);
+    return Pair(
+        select(params.background, select(vec3<f32>(0.0), p0.local_weight * c.a, lit0), p0.found),
+        select(params.background, select(vec3<f32>(0.0), p1.local_weight * c.b, lit1), p1.found),
+    );
+}
+
+// The trace stage with PACKETS: each invocation traces two pixels 4 apart, so that a
+// row of 8 lanes covers an 8x2 block (two 4x2 halves) and a workgroup 16x8 pixels (the
+// host dispatches half the width). Lanes whose pixels lie beyond the trace window trace
+// nothing but stay in the row's walks.
+fn main_pairs(wg: vec3<u32>, lid: vec3<u32>) {
+    let id0 = vec2<u32>(
+        wg.x * 16u + (lid.x & 3u) + 8u * (lid.y & 1u),
+        wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
+    );
+    let id1 = id0 + vec2<u32>(4u, 0u);
+    let in0 = id0.x < tile.trace_size.x && id0.y < tile.trace_size.y;
+    let in1 = id1.x < tile.trace_size.x && id1.y < tile.trace_size.y;
+    let base0 = (id0.y * tile.trace_size.x + id0.x) * tile.sample_count;
+    let base1 = (id1.y * tile.trace_size.x + id1.x) * tile.sample_count;
+    let p0 = tile.trace_origin + id0;
+    let p1 = tile.trace_origin + id1;
+    for (var s = 0u; s < tile.sample_count; s++) {
+        let o0 = vec2<f32>(p0) + sample_offset(p0.x, p0.y, tile.sample_first + s);
+        let o1 = vec2<f32>(p1) + sample_offset(p1.x, p1.y, tile.sample_first + s);
+        let c = trace_pair(camera_ray(o0.x, o0.y), camera_ray(o1.x, o1.y), in0, in1);
+        if in0 {
+            samples[base0 + s] = Sample(o0.x, o0.y, c.a.r, c.a.g, c.a.b);
+            if AOVS {
+                aov_samples[base0 + s] = primary_aov;
+            }
+        }
+        if in1 {
+            samples[base1 + s] = Sample(o1.x, o1.y, c.b.r, c.b.g, c.b.b);
+            if AOVS {
+                aov_samples[base1 + s] = primary_aov_b;
+            }
+        }
+    }
+    add_shadow_rays(shadow_rays);
 }
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    if PACKETS {
+        main_pairs(wg, lid);
+        return;
+    }
     // The workgroup's 8x8 pixels, laid out so that each row of 8 invocations (one local
     // y, which llvmpipe runs as one SIMD vector) traces a 4x2 block instead of a line of
     // 8: closer rays diverge less (+3% bunny, +2% dragon on lavapipe, paired). A
@@ -152,10 +233,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         wg.x * 8u + (lid.x & 3u) + 4u * (lid.y & 1u),
         wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
     );
-    // With PACKETS lanes beyond the window trace too (the row's lanes walk together,
-    // see shared/rows.wgsl) but write and count nothing.
-    let inside = id.x < tile.trace_size.x && id.y < tile.trace_size.y;
-    if !inside && !PACKETS {
+    if id.x >= tile.trace_size.x || id.y >= tile.trace_size.y {
         return;
     }
     let px = tile.trace_origin.x + id.x;
@@ -166,17 +244,15 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         let x = f32(px) + offset.x;
         let y = f32(py) + offset.y;
         let radiance = trace_radiance(camera_ray(x, y));
-        if inside {
-            samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
-            if AOVS {
-                aov_samples[base + s] = primary_aov;
-            }
+        samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
+        if AOVS {
+            aov_samples[base + s] = primary_aov;
         }
     }
     // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
     // know are added: every sample traces one camera ray, and without the ray tree there
     // are no secondary rays.
-    add_shadow_rays(select(0u, shadow_rays, inside));
+    add_shadow_rays(shadow_rays);
     if RAY_TREE {
         atomicAdd(&counters[1], secondary_rays);
     }

@@ -195,3 +195,50 @@ fn bench_rows_say_whether_they_took_packets() {
         );
     }
 }
+
+/// The depth, normal and albedo AOVs of both pixels a lane traces with packets are the
+/// CPU twin's.
+#[test]
+fn row_packet_aovs_match_the_cpu_twin() {
+    let Some(gpu) = common::gpu() else { return };
+    if !gpu.packets() {
+        common::skip("the row packet AOVs: no 8-lane subgroups");
+        return;
+    }
+    let dir = common::output_dir().join("packets-aovs");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("torus.toml");
+    std::fs::write(&scene, scene_text(FLOORS[0].1)).unwrap();
+    let render = |backend: &str| {
+        let out = dir.join(format!("{backend}.png"));
+        let output = std::process::Command::new(env!("CARGO_BIN_EXE_strahl"))
+            .args([
+                "render",
+                "--backend",
+                backend,
+                "-q",
+                "--aov",
+                "depth,normal,albedo",
+            ])
+            .arg("-o")
+            .arg(&out)
+            .arg(&scene)
+            .output()
+            .unwrap();
+        common::assert_success(&output);
+        out
+    };
+    let (gpu_out, cpu_out) = (render("gpu"), render("cpu"));
+    for aov in ["depth", "normal", "albedo"] {
+        let load =
+            |png: &std::path::Path| common::load_png(&strahl::output::sibling_path(png, aov));
+        common::assert_images_close(
+            &format!("packets-aov-{aov}"),
+            &load(&gpu_out),
+            &load(&cpu_out),
+            0.5,
+            2,
+            0.999,
+        );
+    }
+}

@@ -382,17 +382,7 @@ fn geometry_over_the_binding_limit_is_split() {
                 String::from_utf8_lossy(&output.stderr)
             );
         }
-        let load = |b: &str| {
-            let img = image::open(out(b)).unwrap().to_rgb8();
-            common::Rendered {
-                width: img.width(),
-                height: img.height(),
-                pixels: img
-                    .pixels()
-                    .map(|p| p.0.map(|c| strahl::film::srgb_to_linear(c as f32 / 255.0)))
-                    .collect(),
-            }
-        };
+        let load = |b: &str| common::load_png(&out(b));
         common::assert_images_close(
             &format!("split-{name}"),
             &load("gpu"),

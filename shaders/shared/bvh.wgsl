@@ -32,6 +32,12 @@ struct Trace {
     transmittance: f32,
 }
 
+// The traces of a lane's two rays (with PACKETS a lane traces two pixels).
+struct Trace2 {
+    a: Trace,
+    b: Trace,
+}
+
 // Take a crossing `hit` (before the nearest so far) of a surface of `material`: a
 // closest-hit ray keeps it as its nearest hit; a shadow ray multiplies in the surface's
 // transparency (or is blocked at once when nothing in the scene is transparent) and
@@ -159,6 +165,14 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
         }
     }
     return result;
+}
+
+// `traverse` where `live`; no hit (and full transmittance) otherwise.
+fn traverse_live(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {
+    if !live {
+        return Trace(no_hit(t_max), 1.0);
+    }
+    return traverse(origin, dir, t_max, shadow);
 }
 
 // Trace a ray through the scene for t in (0, t_max). Closest-hit rays return the

@@ -9,11 +9,8 @@ fn add_shadow_rays(n: u32) {
     atomicAdd(&counters[0], n);
 }
 
-// Trace this lane's ray (`live`); a lane without one (`live` false, which only the row
-// packets ask for) traces nothing.
-fn traverse_row(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {
-    if !live {
-        return Trace(no_hit(t_max), 1.0);
-    }
-    return traverse(origin, dir, t_max, shadow);
+// Trace this lane's two rays (each where `live`), one after the other. (Only the row
+// packets' trace path, compiled out here, traces two pixels per lane.)
+fn traverse_row2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: vec3<f32>, d1: vec3<f32>, t_max1: f32, live1: bool, shadow: bool) -> Trace2 {
+    return Trace2(traverse_live(o0, d0, t_max0, shadow, live0), traverse_live(o1, d1, t_max1, shadow, live1));
 }

@@ -8,9 +8,11 @@
 //
 // This module replaces shared/lanes.wgsl (each lane walks alone) where the host chose
 // it (src/gpu/mod.rs: subgroups of exactly 8 lanes; the scene one mesh in world space
-// without a ray tree). Its contract: every call of `traverse_row` is made by all 8 lanes
-// of the subgroup together; a lane without a ray rides along with `live` false. While
-// PACKETS is on, trace.wgsl and shade.wgsl keep the lanes together for that.
+// without a ray tree). There each lane traces two pixels, so that a row's walk serves 16
+// rays. Its contract: every call of `traverse_row2` is made by all 8 lanes of the
+// subgroup together; a ray that does not exist rides along with `live` false. While
+// PACKETS is on, trace.wgsl (`main_pairs`) and shade.wgsl (`shade_pair`) keep the lanes
+// together for that.
 // Twin: the per-ray walk in src/cpu/bvh.rs, whose hits it finds (it takes the children
 // in the order most of the row's rays prefer).
 
@@ -63,16 +65,22 @@ fn row_triangle(i: u32, lane: u32) -> Triangle {
     );
 }
 
-// `traverse_packed` for the whole row: descend together until a leaf (a child is
-// entered when any lane's ray enters its box before that lane's nearest hit; where both
-// are, in the order most lanes prefer), then test the leaf's triangles in every lane.
-// Shadow rays leave the walk once blocked, the row once all of its rays are.
-fn traverse_packet(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {
-    var result = Trace(no_hit(t_max), 1.0);
-    let inv_d = safe_inverse(dir);
+// `traverse_packed` for the whole row, two rays per lane (a lane traces two pixels):
+// descend together until a leaf (a child is entered when any ray of the row enters its
+// box before that ray's nearest hit; where both are, in the order most rays prefer),
+// then test the leaf's triangles against every ray. Shadow rays leave the walk once
+// blocked, the row once all of its rays are. Two rays per lane share each node's load
+// and the row's decisions among 16 rays: about +30% over one ray per lane (4
+// interleaved runs, bunny and dragon), though the row walks more nodes.
+fn traverse_packet2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: vec3<f32>, d1: vec3<f32>, t_max1: f32, live1: bool, shadow: bool) -> Trace2 {
+    var r0 = Trace(no_hit(t_max0), 1.0);
+    var r1 = Trace(no_hit(t_max1), 1.0);
+    let inv0 = safe_inverse(d0);
+    let inv1 = safe_inverse(d1);
     // Every lane of the row is here: its rank is its index.
     let lane = subgroupExclusiveAdd(1u) & 7u;
-    var alive = live;
+    var alive0 = live0;
+    var alive1 = live1;
     var sp = 0u;
     var current = params.packed_root;
     loop {
@@ -82,13 +90,15 @@ fn traverse_packet(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, 
             }
             let n = row_node(current, lane);
             let children = n.bounds_b_children.zw;
-            let entry = enter_children(n, origin, inv_d, result.hit.t);
-            let near = entry.near;
-            let hit = entry.hit & vec2<bool>(alive);
-            // Bit 0: some lane enters the left child, bit 1: the right one.
-            let entered = row_or(select(0u, 1u, hit.x) | select(0u, 2u, hit.y));
+            let e0 = enter_children(n, o0, inv0, r0.hit.t);
+            let e1 = enter_children(n, o1, inv1, r1.hit.t);
+            let hit0 = e0.hit & vec2<bool>(alive0);
+            let hit1 = e1.hit & vec2<bool>(alive1);
+            // Bit 0: some ray enters the left child, bit 1: the right one.
+            let entered = row_or(select(0u, 1u, hit0.x || hit1.x) | select(0u, 2u, hit0.y || hit1.y));
             if entered == 3u {
-                let vote = select(0i, select(-1i, 1i, enter_left_first(near.x, near.y, shadow)), hit.x && hit.y);
+                let vote = select(0i, select(-1i, 1i, enter_left_first(e0.near.x, e0.near.y, shadow)), hit0.x && hit0.y)
+                    + select(0i, select(-1i, 1i, enter_left_first(e1.near.x, e1.near.y, shadow)), hit1.x && hit1.y);
                 let left_first = row_sum(vote) >= 0i;
                 current = select(children.y, children.x, left_first);
                 stack[sp] = select(children.x, children.y, left_first);
@@ -109,12 +119,16 @@ fn traverse_packet(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, 
         let count = (current >> 27u) & 15u;
         for (var k = first; k < first + count; k++) {
             let tri = row_triangle(k, lane);
-            let r = intersect_triangle(tri, origin, dir, result.hit.t);
-            if alive && r.x != T_INF && cross_surface(&result, shadow, tri.material, Hit(r.x, r.y, r.z, 0u, k, PART_SURFACE)) {
-                alive = false;
+            let h0 = intersect_triangle(tri, o0, d0, r0.hit.t);
+            if alive0 && h0.x != T_INF && cross_surface(&r0, shadow, tri.material, Hit(h0.x, h0.y, h0.z, 0u, k, PART_SURFACE)) {
+                alive0 = false;
+            }
+            let h1 = intersect_triangle(tri, o1, d1, r1.hit.t);
+            if alive1 && h1.x != T_INF && cross_surface(&r1, shadow, tri.material, Hit(h1.x, h1.y, h1.z, 0u, k, PART_SURFACE)) {
+                alive1 = false;
             }
         }
-        if shadow && row_or(u32(alive)) == 0u {
+        if shadow && row_or(u32(alive0 || alive1)) == 0u {
             break;
         }
         if sp == 0u {
@@ -123,19 +137,16 @@ fn traverse_packet(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, 
         sp -= 1u;
         current = stack[sp];
     }
-    return result;
+    return Trace2(r0, r1);
 }
 
-// Trace this lane's ray (`live`), or only take part in the row's walk. Called by all
-// lanes of the row together (see the top of this module).
-fn traverse_row(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {
+// Trace this lane's two rays (each where `live`). Called by all lanes of the row
+// together (see the top of this module).
+fn traverse_row2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: vec3<f32>, d1: vec3<f32>, t_max1: f32, live1: bool, shadow: bool) -> Trace2 {
     if !TWO_LEVEL && PACKED_NODES && !RAY_TREE {
-        return traverse_packet(origin, dir, t_max, shadow, live);
+        return traverse_packet2(o0, d0, t_max0, live0, o1, d1, t_max1, live1, shadow);
     }
     // Not a scene the host chooses packets for (the condition is constant, so only one
     // of the two walks is compiled).
-    if !live {
-        return Trace(no_hit(t_max), 1.0);
-    }
-    return traverse(origin, dir, t_max, shadow);
+    return Trace2(traverse_live(o0, d0, t_max0, shadow, live0), traverse_live(o1, d1, t_max1, shadow, live1));
 }

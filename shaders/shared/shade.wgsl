@@ -221,53 +221,102 @@ fn surface_albedo(s: Surface, mat: Material) -> vec3<f32> {
     return mat.diffuse * surface_texture(s, mat);
 }
 
-// The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
-// `live` false (only with PACKETS): a stand-in surface, whose shadow rays are not traced.
-fn shade_local(s: Surface, dir: vec3<f32>, mat: Material, live: bool) -> vec3<f32> {
-    let tex = surface_texture(s, mat);
-    let ambient = mat.ambient * tex;
-    let diffuse = mat.diffuse * tex;
-    var color = ambient * params.ambient;
+// The shadow ray from a surface to a light, and what the light's term needs.
+struct LightRay {
+    origin: vec3<f32>,
+    // Unit t reaches a point light exactly.
+    dir: vec3<f32>,
+    t_max: f32,
+    // Unit direction to the light, N·L and the light's colour at the surface.
+    l: vec3<f32>,
+    n_dot_l: f32,
+    intensity: vec3<f32>,
+    // Whether the ray is traced: `live` and the light in front of the surface.
+    lit: bool,
+}
+
+fn light_ray(s: Surface, light: Light, live: bool) -> LightRay {
     let origin = offset_origin(s.position, s.geo_normal);
+    var r: LightRay;
+    r.origin = origin;
+    r.intensity = light.color;
+    if light.kind == LIGHT_POINT {
+        let to_light = light.position - s.position;
+        r.l = normalize(to_light);
+        r.dir = light.position - origin;
+        r.t_max = 1.0;
+        if light.falloff == FALLOFF_INVERSE_SQUARE {
+            r.intensity /= dot(to_light, to_light);
+        }
+    } else {
+        r.l = -light.position;
+        r.dir = r.l;
+        r.t_max = T_INF;
+    }
+    r.n_dot_l = dot(s.normal, r.l);
+    r.lit = live && r.n_dot_l > 0.0;
+    return r;
+}
+
+// A light's diffuse and specular term at a surface seen along `dir`, through
+// `transmittance` (`diffuse` is the textured diffuse colour).
+fn light_term(s: Surface, dir: vec3<f32>, mat: Material, diffuse: vec3<f32>, r: LightRay, transmittance: f32) -> vec3<f32> {
+    let reflected = 2.0 * r.n_dot_l * s.normal - r.l;
+    let r_dot_v = -dot(reflected, dir);
+    var specular = vec3<f32>(0.0);
+    if SPECULAR && r_dot_v > 0.0 {
+        specular = mat.specular * pow(r_dot_v, mat.shininess);
+    }
+    return transmittance * r.intensity * (diffuse * r.n_dot_l + specular);
+}
+
+// The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
+fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
+    let tex = surface_texture(s, mat);
+    let diffuse = mat.diffuse * tex;
+    var color = mat.ambient * tex * params.ambient;
+    for (var i = 0u; i < params.light_count; i++) {
+        let r = light_ray(s, lights[i], true);
+        if !r.lit {
+            continue;
+        }
+        shadow_rays += 1u;
+        let transmittance = traverse(r.origin, r.dir, r.t_max, true).transmittance;
+        if transmittance == 0.0 {
+            continue;
+        }
+        color += light_term(s, dir, mat, diffuse, r, transmittance);
+    }
+    return color;
+}
+
+// Two colours, of the two pixels a lane traces with PACKETS.
+struct Pair {
+    a: vec3<f32>,
+    b: vec3<f32>,
+}
+
+// `shade_local` for a lane's two surfaces (with PACKETS): each light's two shadow rays
+// in one walk of the row, which every lane takes part in (a surface that is not `live`,
+// a stand-in for a camera ray that missed, traces no shadow ray).
+fn shade_pair(s0: Surface, s1: Surface, dir0: vec3<f32>, dir1: vec3<f32>, mat0: Material, mat1: Material, live0: bool, live1: bool) -> Pair {
+    let tex0 = surface_texture(s0, mat0);
+    let tex1 = surface_texture(s1, mat1);
+    let diffuse0 = mat0.diffuse * tex0;
+    let diffuse1 = mat1.diffuse * tex1;
+    var color = Pair(mat0.ambient * tex0 * params.ambient, mat1.ambient * tex1 * params.ambient);
     for (var i = 0u; i < params.light_count; i++) {
         let light = lights[i];
-        var l: vec3<f32>;
-        var shadow_dir: vec3<f32>;
-        var t_max: f32;
-        var intensity = light.color;
-        if light.kind == LIGHT_POINT {
-            let to_light = light.position - s.position;
-            l = normalize(to_light);
-            // Unit t reaches the light exactly.
-            shadow_dir = light.position - origin;
-            t_max = 1.0;
-            if light.falloff == FALLOFF_INVERSE_SQUARE {
-                intensity /= dot(to_light, to_light);
-            }
-        } else {
-            l = -light.position;
-            shadow_dir = l;
-            t_max = T_INF;
+        let r0 = light_ray(s0, light, live0);
+        let r1 = light_ray(s1, light, live1);
+        shadow_rays += u32(r0.lit) + u32(r1.lit);
+        let t = traverse_row2(r0.origin, r0.dir, r0.t_max, r0.lit, r1.origin, r1.dir, r1.t_max, r1.lit, true);
+        if r0.lit && t.a.transmittance > 0.0 {
+            color.a += light_term(s0, dir0, mat0, diffuse0, r0, t.a.transmittance);
         }
-        // Lights behind the surface cast no shadow ray; with PACKETS the lane still
-        // takes part in the row's walk (see shared/rows.wgsl).
-        let n_dot_l = dot(s.normal, l);
-        let lit = live && n_dot_l > 0.0;
-        if !lit && !PACKETS {
-            continue;
+        if r1.lit && t.b.transmittance > 0.0 {
+            color.b += light_term(s1, dir1, mat1, diffuse1, r1, t.b.transmittance);
         }
-        shadow_rays += u32(lit);
-        let transmittance = traverse_row(origin, shadow_dir, t_max, true, lit).transmittance;
-        if !lit || transmittance == 0.0 {
-            continue;
-        }
-        let r = 2.0 * n_dot_l * s.normal - l;
-        let r_dot_v = -dot(r, dir);
-        var specular = vec3<f32>(0.0);
-        if SPECULAR && r_dot_v > 0.0 {
-            specular = mat.specular * pow(r_dot_v, mat.shininess);
-        }
-        color += transmittance * intensity * (diffuse * n_dot_l + specular);
     }
     return color;
 }

@@ -28,6 +28,8 @@ pub struct GpuRenderer<'a> {
     max_tile_pixels: u64,
     max_batch: u32,
     aovs: bool,
+    /// Whether the trace stage takes the row packets (two pixels per invocation).
+    packets: bool,
 }
 
 /// Longest wait for one submission before the render is given up as hung.
@@ -37,6 +39,17 @@ const GPU_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(600);
 const COUNTER_BYTES: u64 = 8;
 
 impl<'a> GpuRenderer<'a> {
+    /// The trace stage's invocations for a trace window: one per pixel, or with the row
+    /// packets one per two pixels side by side (shaders/trace.wgsl, `main_pairs`).
+    fn trace_invocations(&self, trace: &Window) -> [u32; 2] {
+        let width = if self.packets {
+            trace.width.div_ceil(2)
+        } else {
+            trace.width
+        };
+        [width, trace.height]
+    }
+
     /// Upload a scene and compile both stages.
     ///
     /// The sample buffer holds one batch of the largest trace window; batches are capped
@@ -268,6 +281,7 @@ impl<'a> GpuRenderer<'a> {
             readback,
             max_tile_pixels,
             max_batch: options.batch_spp,
+            packets,
             aovs,
         };
         Ok((renderer, options))
@@ -304,9 +318,11 @@ impl<'a> GpuRenderer<'a> {
             .queue
             .write_buffer(&self.tile, 0, bytemuck::bytes_of(&tile));
         let mut encoder = device.create_command_encoder(&Default::default());
-        self.pipelines
-            .trace
-            .dispatch(&mut encoder, &self.trace_group, [trace.width, trace.height]);
+        self.pipelines.trace.dispatch(
+            &mut encoder,
+            &self.trace_group,
+            self.trace_invocations(trace),
+        );
         encoder.copy_buffer_to_buffer(&self.samples, 0, &staging, 0, bytes);
         self.ctx.queue.submit([encoder.finish()]);
         let slice = staging.slice(..);
@@ -378,9 +394,11 @@ impl TileRenderer for GpuRenderer<'_> {
                 }
             }
             let pipelines = &self.pipelines;
-            pipelines
-                .trace
-                .dispatch(&mut encoder, &self.trace_group, [trace.width, trace.height]);
+            pipelines.trace.dispatch(
+                &mut encoder,
+                &self.trace_group,
+                self.trace_invocations(trace),
+            );
             pipelines.reconstruct.dispatch(
                 &mut encoder,
                 &self.reconstruct_group,

@@ -40,6 +40,21 @@ pub fn skip(reason: &str) {
     let _ = writeln!(std::io::stderr(), "skipping {reason}");
 }
 
+/// An 8-bit image file read back as linear RGB.
+pub fn load_png(path: &Path) -> Rendered {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    Rendered {
+        width: img.width(),
+        height: img.height(),
+        pixels: img
+            .pixels()
+            .map(|p| p.0.map(|c| strahl::film::srgb_to_linear(c as f32 / 255.0)))
+            .collect(),
+    }
+}
+
 /// Fail with the command's stderr unless it exited successfully.
 pub fn assert_success(output: &std::process::Output) {
     assert!(
