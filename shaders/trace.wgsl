@@ -160,61 +160,89 @@ fn trace_primary(ray: Ray) -> vec3<f32> {
     return vec3<f32>(0.0);
 }
 
-// The second pixel's AOV sample (with PACKETS).
-var<private> primary_aov_b: AovSample;
+// The AOV samples of a lane's four pixels (with PACKETS).
+var<private> quad_aovs: array<AovSample, 4>;
 
-// `trace_primary` for a lane's two pixels (with PACKETS, RAY_TREE off), each camera ray
-// traced where `live`: both rays in one walk of the row, then each light's two shadow
-// rays in one more. Every lane of the row takes part in every walk.
-fn trace_pair(ray0: Ray, ray1: Ray, live0: bool, live1: bool) -> Pair {
-    let t = traverse_row2(ray0.origin, ray0.dir, T_INF, live0, ray1.origin, ray1.dir, T_INF, live1, false);
-    let p0 = primary_at(ray0, t.a.hit);
-    let p1 = primary_at(ray1, t.b.hit);
+// A camera ray's surface for `shade_quad`, its AOV sample in `quad_aovs[k]`.
+fn primary_shaded(ray: Ray, hit: Hit, k: u32) -> Shaded {
+    let p = primary_at(ray, hit);
     if AOVS {
-        primary_aov = primary_aov_of(p0, t.a.hit.t);
-        primary_aov_b = primary_aov_of(p1, t.b.hit.t);
+        quad_aovs[k] = primary_aov_of(p, hit.t);
     }
-    let lit0 = p0.found && p0.local_weight > 0.0;
-    let lit1 = p1.found && p1.local_weight > 0.0;
-    let c = shade_pair(p0.s, p1.s, ray0.dir, ray1.dir, p0.mat, p1.mat, lit0, lit1);
-    return Pair(
-        select(params.background, select(vec3<f32>(0.0), p0.local_weight * c.a, lit0), p0.found),
-        select(params.background, select(vec3<f32>(0.0), p1.local_weight * c.b, lit1), p1.found),
-    );
+    return Shaded(p.s, ray.dir, p.mat, p.found && p.local_weight > 0.0);
 }
 
-// The trace stage with PACKETS: each invocation traces two pixels 4 apart, so that a
-// row of 8 lanes covers an 8x2 block (two 4x2 halves) and a workgroup 16x8 pixels (the
-// host dispatches half the width). Lanes whose pixels lie beyond the trace window trace
-// nothing but stay in the row's walks.
-fn main_pairs(wg: vec3<u32>, lid: vec3<u32>) {
+// The pixel colour of a shaded camera ray: background where it missed, its local
+// colour's share where it has one.
+fn primary_color(p: Shaded, hit: Hit, local: vec3<f32>) -> vec3<f32> {
+    if hit.object == NO_HIT {
+        return params.background;
+    }
+    let local_weight = 1.0 - p.mat.reflectivity - p.mat.transparency;
+    return select(vec3<f32>(0.0), local_weight * local, p.live);
+}
+
+// `trace_primary` for a lane's four pixels (with PACKETS, RAY_TREE off), each camera
+// ray traced where `live`: the four in one walk of the row, then each light's four
+// shadow rays in one more. Every lane of the row takes part in every walk.
+fn trace_quad(ray0: Ray, ray1: Ray, ray2: Ray, ray3: Ray, live: vec4<bool>) -> Quad {
+    let rays = Rays4(ray0.origin, ray0.dir, ray1.origin, ray1.dir, ray2.origin, ray2.dir, ray3.origin, ray3.dir, vec4<f32>(T_INF), live);
+    let t = traverse_row4(rays, false);
+    let p0 = primary_shaded(ray0, t.a.hit, 0u);
+    let p1 = primary_shaded(ray1, t.b.hit, 1u);
+    let p2 = primary_shaded(ray2, t.c.hit, 2u);
+    let p3 = primary_shaded(ray3, t.d.hit, 3u);
+    let c = shade_quad(p0, p1, p2, p3);
+    return Quad(primary_color(p0, t.a.hit, c.a), primary_color(p1, t.b.hit, c.b), primary_color(p2, t.c.hit, c.c), primary_color(p3, t.d.hit, c.d));
+}
+
+// A pixel of the trace window (`id`) and whether it lies inside it.
+fn window_pixel(id: vec2<u32>) -> bool {
+    return id.x < tile.trace_size.x && id.y < tile.trace_size.y;
+}
+
+// Write sample `s` (at image position `at`, colour `c`) of window pixel `id`, if inside.
+fn write_sample(id: vec2<u32>, s: u32, at: vec2<f32>, c: vec3<f32>, aov: AovSample) {
+    if !window_pixel(id) {
+        return;
+    }
+    let k = (id.y * tile.trace_size.x + id.x) * tile.sample_count + s;
+    samples[k] = Sample(at.x, at.y, c.r, c.g, c.b);
+    if AOVS {
+        aov_samples[k] = aov;
+    }
+}
+
+// The image position of sample `s` of window pixel `id`.
+fn sample_at(id: vec2<u32>, s: u32) -> vec2<f32> {
+    let p = tile.trace_origin + id;
+    return vec2<f32>(p) + sample_offset(p.x, p.y, tile.sample_first + s);
+}
+
+// The trace stage with PACKETS: each invocation traces four pixels, 4 apart in x and 2
+// in y, so that a row of 8 lanes covers an 8x4 block (four 4x2 quarters) and a
+// workgroup 16x16 pixels (the host dispatches half the width and half the height).
+// Lanes whose pixels lie beyond the trace window trace nothing but stay in the row's
+// walks.
+fn main_quads(wg: vec3<u32>, lid: vec3<u32>) {
     let id0 = vec2<u32>(
-        wg.x * 16u + (lid.x & 3u) + 8u * (lid.y & 1u),
-        wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
+        wg.x * 16u + (lid.y & 1u) * 8u + (lid.x & 3u),
+        wg.y * 16u + (lid.y >> 1u) * 4u + (lid.x >> 2u),
     );
     let id1 = id0 + vec2<u32>(4u, 0u);
-    let in0 = id0.x < tile.trace_size.x && id0.y < tile.trace_size.y;
-    let in1 = id1.x < tile.trace_size.x && id1.y < tile.trace_size.y;
-    let base0 = (id0.y * tile.trace_size.x + id0.x) * tile.sample_count;
-    let base1 = (id1.y * tile.trace_size.x + id1.x) * tile.sample_count;
-    let p0 = tile.trace_origin + id0;
-    let p1 = tile.trace_origin + id1;
+    let id2 = id0 + vec2<u32>(0u, 2u);
+    let id3 = id0 + vec2<u32>(4u, 2u);
+    let live = vec4<bool>(window_pixel(id0), window_pixel(id1), window_pixel(id2), window_pixel(id3));
     for (var s = 0u; s < tile.sample_count; s++) {
-        let o0 = vec2<f32>(p0) + sample_offset(p0.x, p0.y, tile.sample_first + s);
-        let o1 = vec2<f32>(p1) + sample_offset(p1.x, p1.y, tile.sample_first + s);
-        let c = trace_pair(camera_ray(o0.x, o0.y), camera_ray(o1.x, o1.y), in0, in1);
-        if in0 {
-            samples[base0 + s] = Sample(o0.x, o0.y, c.a.r, c.a.g, c.a.b);
-            if AOVS {
-                aov_samples[base0 + s] = primary_aov;
-            }
-        }
-        if in1 {
-            samples[base1 + s] = Sample(o1.x, o1.y, c.b.r, c.b.g, c.b.b);
-            if AOVS {
-                aov_samples[base1 + s] = primary_aov_b;
-            }
-        }
+        let at0 = sample_at(id0, s);
+        let at1 = sample_at(id1, s);
+        let at2 = sample_at(id2, s);
+        let at3 = sample_at(id3, s);
+        let c = trace_quad(camera_ray(at0.x, at0.y), camera_ray(at1.x, at1.y), camera_ray(at2.x, at2.y), camera_ray(at3.x, at3.y), live);
+        write_sample(id0, s, at0, c.a, quad_aovs[0]);
+        write_sample(id1, s, at1, c.b, quad_aovs[1]);
+        write_sample(id2, s, at2, c.c, quad_aovs[2]);
+        write_sample(id3, s, at3, c.d, quad_aovs[3]);
     }
     add_shadow_rays(shadow_rays);
 }
@@ -222,7 +250,7 @@ fn main_pairs(wg: vec3<u32>, lid: vec3<u32>) {
 @compute @workgroup_size(8, 8)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     if PACKETS {
-        main_pairs(wg, lid);
+        main_quads(wg, lid);
         return;
     }
     // The workgroup's 8x8 pixels, laid out so that each row of 8 invocations (one local

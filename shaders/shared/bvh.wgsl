@@ -32,10 +32,27 @@ struct Trace {
     transmittance: f32,
 }
 
-// The traces of a lane's two rays (with PACKETS a lane traces two pixels).
-struct Trace2 {
+// A lane's four rays (with PACKETS a lane traces four pixels), each traced for t in
+// (0, t_max) where `live`.
+struct Rays4 {
+    o0: vec3<f32>,
+    d0: vec3<f32>,
+    o1: vec3<f32>,
+    d1: vec3<f32>,
+    o2: vec3<f32>,
+    d2: vec3<f32>,
+    o3: vec3<f32>,
+    d3: vec3<f32>,
+    t_max: vec4<f32>,
+    live: vec4<bool>,
+}
+
+// The traces of a lane's four rays.
+struct Trace4 {
     a: Trace,
     b: Trace,
+    c: Trace,
+    d: Trace,
 }
 
 // Take a crossing `hit` (before the nearest so far) of a surface of `material`: a

@@ -9,8 +9,13 @@ fn add_shadow_rays(n: u32) {
     atomicAdd(&counters[0], n);
 }
 
-// Trace this lane's two rays (each where `live`), one after the other. (Only the row
-// packets' trace path, compiled out here, traces two pixels per lane.)
-fn traverse_row2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: vec3<f32>, d1: vec3<f32>, t_max1: f32, live1: bool, shadow: bool) -> Trace2 {
-    return Trace2(traverse_live(o0, d0, t_max0, shadow, live0), traverse_live(o1, d1, t_max1, shadow, live1));
+// Trace this lane's four rays, one after the other. (Only the row packets' trace path,
+// compiled out here, traces four pixels per lane.)
+fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
+    return Trace4(
+        traverse_live(r.o0, r.d0, r.t_max.x, shadow, r.live.x),
+        traverse_live(r.o1, r.d1, r.t_max.y, shadow, r.live.y),
+        traverse_live(r.o2, r.d2, r.t_max.z, shadow, r.live.z),
+        traverse_live(r.o3, r.d3, r.t_max.w, shadow, r.live.w),
+    );
 }

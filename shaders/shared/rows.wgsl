@@ -8,10 +8,10 @@
 //
 // This module replaces shared/lanes.wgsl (each lane walks alone) where the host chose
 // it (src/gpu/mod.rs: subgroups of exactly 8 lanes; the scene one mesh in world space
-// without a ray tree). There each lane traces two pixels, so that a row's walk serves 16
-// rays. Its contract: every call of `traverse_row2` is made by all 8 lanes of the
+// without a ray tree). There each lane traces four pixels, so that a row's walk serves 32
+// rays. Its contract: every call of `traverse_row4` is made by all 8 lanes of the
 // subgroup together; a ray that does not exist rides along with `live` false. While
-// PACKETS is on, trace.wgsl (`main_pairs`) and shade.wgsl (`shade_pair`) keep the lanes
+// PACKETS is on, trace.wgsl (`main_quads`) and shade.wgsl (`shade_quad`) keep the lanes
 // together for that.
 // Twin: the per-ray walk in src/cpu/bvh.rs, whose hits it finds (it takes the children
 // in the order most of the row's rays prefer).
@@ -65,22 +65,46 @@ fn row_triangle(i: u32, lane: u32) -> Triangle {
     );
 }
 
-// `traverse_packed` for the whole row, two rays per lane (a lane traces two pixels):
+// One ray's part of a node step: the children it enters (bit 0 left, bit 1 right) and
+// its vote for the order (+1 left first, -1 right first, 0 unless it enters both).
+fn ray_children(n: PackedNode, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, alive: bool, shadow: bool) -> vec2<i32> {
+    let e = enter_children(n, o, inv_d, t_max);
+    let hit = e.hit & vec2<bool>(alive);
+    let vote = select(0i, select(-1i, 1i, enter_left_first(e.near.x, e.near.y, shadow)), hit.x && hit.y);
+    return vec2<i32>(select(0i, 1i, hit.x) | select(0i, 2i, hit.y), vote);
+}
+
+// One ray's test of leaf triangle `k`; a shadow ray that is blocked stops being `alive`.
+fn ray_triangle(tri: Triangle, k: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result: ptr<function, Trace>, alive: ptr<function, bool>) {
+    let h = intersect_triangle(tri, o, d, (*result).hit.t);
+    if *alive && h.x != T_INF && cross_surface(result, shadow, tri.material, Hit(h.x, h.y, h.z, 0u, k, PART_SURFACE)) {
+        *alive = false;
+    }
+}
+
+// `traverse_packed` for the whole row, four rays per lane (a lane traces four pixels):
 // descend together until a leaf (a child is entered when any ray of the row enters its
 // box before that ray's nearest hit; where both are, in the order most rays prefer),
 // then test the leaf's triangles against every ray. Shadow rays leave the walk once
-// blocked, the row once all of its rays are. Two rays per lane share each node's load
-// and the row's decisions among 16 rays: about +30% over one ray per lane (4
-// interleaved runs, bunny and dragon), though the row walks more nodes.
-fn traverse_packet2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: vec3<f32>, d1: vec3<f32>, t_max1: f32, live1: bool, shadow: bool) -> Trace2 {
-    var r0 = Trace(no_hit(t_max0), 1.0);
-    var r1 = Trace(no_hit(t_max1), 1.0);
-    let inv0 = safe_inverse(d0);
-    let inv1 = safe_inverse(d1);
+// blocked, the row once all of its rays are. More rays per lane share each node's load
+// and the row's decisions, though the row walks more nodes: two rays per lane were about
+// +30% over one, four about +20% to +25% over two (4 interleaved runs each, bunny and
+// dragon).
+fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
+    var t0 = Trace(no_hit(r.t_max.x), 1.0);
+    var t1 = Trace(no_hit(r.t_max.y), 1.0);
+    var t2 = Trace(no_hit(r.t_max.z), 1.0);
+    var t3 = Trace(no_hit(r.t_max.w), 1.0);
+    let inv0 = safe_inverse(r.d0);
+    let inv1 = safe_inverse(r.d1);
+    let inv2 = safe_inverse(r.d2);
+    let inv3 = safe_inverse(r.d3);
+    var alive0 = r.live.x;
+    var alive1 = r.live.y;
+    var alive2 = r.live.z;
+    var alive3 = r.live.w;
     // Every lane of the row is here: its rank is its index.
     let lane = subgroupExclusiveAdd(1u) & 7u;
-    var alive0 = live0;
-    var alive1 = live1;
     var sp = 0u;
     var current = params.packed_root;
     loop {
@@ -90,16 +114,14 @@ fn traverse_packet2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: 
             }
             let n = row_node(current, lane);
             let children = n.bounds_b_children.zw;
-            let e0 = enter_children(n, o0, inv0, r0.hit.t);
-            let e1 = enter_children(n, o1, inv1, r1.hit.t);
-            let hit0 = e0.hit & vec2<bool>(alive0);
-            let hit1 = e1.hit & vec2<bool>(alive1);
+            let c0 = ray_children(n, r.o0, inv0, t0.hit.t, alive0, shadow);
+            let c1 = ray_children(n, r.o1, inv1, t1.hit.t, alive1, shadow);
+            let c2 = ray_children(n, r.o2, inv2, t2.hit.t, alive2, shadow);
+            let c3 = ray_children(n, r.o3, inv3, t3.hit.t, alive3, shadow);
             // Bit 0: some ray enters the left child, bit 1: the right one.
-            let entered = row_or(select(0u, 1u, hit0.x || hit1.x) | select(0u, 2u, hit0.y || hit1.y));
+            let entered = row_or(u32(c0.x | c1.x | c2.x | c3.x));
             if entered == 3u {
-                let vote = select(0i, select(-1i, 1i, enter_left_first(e0.near.x, e0.near.y, shadow)), hit0.x && hit0.y)
-                    + select(0i, select(-1i, 1i, enter_left_first(e1.near.x, e1.near.y, shadow)), hit1.x && hit1.y);
-                let left_first = row_sum(vote) >= 0i;
+                let left_first = row_sum(c0.y + c1.y + c2.y + c3.y) >= 0i;
                 current = select(children.y, children.x, left_first);
                 stack[sp] = select(children.x, children.y, left_first);
                 sp += 1u;
@@ -119,16 +141,12 @@ fn traverse_packet2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: 
         let count = (current >> 27u) & 15u;
         for (var k = first; k < first + count; k++) {
             let tri = row_triangle(k, lane);
-            let h0 = intersect_triangle(tri, o0, d0, r0.hit.t);
-            if alive0 && h0.x != T_INF && cross_surface(&r0, shadow, tri.material, Hit(h0.x, h0.y, h0.z, 0u, k, PART_SURFACE)) {
-                alive0 = false;
-            }
-            let h1 = intersect_triangle(tri, o1, d1, r1.hit.t);
-            if alive1 && h1.x != T_INF && cross_surface(&r1, shadow, tri.material, Hit(h1.x, h1.y, h1.z, 0u, k, PART_SURFACE)) {
-                alive1 = false;
-            }
+            ray_triangle(tri, k, r.o0, r.d0, shadow, &t0, &alive0);
+            ray_triangle(tri, k, r.o1, r.d1, shadow, &t1, &alive1);
+            ray_triangle(tri, k, r.o2, r.d2, shadow, &t2, &alive2);
+            ray_triangle(tri, k, r.o3, r.d3, shadow, &t3, &alive3);
         }
-        if shadow && row_or(u32(alive0 || alive1)) == 0u {
+        if shadow && row_or(u32(alive0 || alive1 || alive2 || alive3)) == 0u {
             break;
         }
         if sp == 0u {
@@ -137,16 +155,21 @@ fn traverse_packet2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: 
         sp -= 1u;
         current = stack[sp];
     }
-    return Trace2(r0, r1);
+    return Trace4(t0, t1, t2, t3);
 }
 
-// Trace this lane's two rays (each where `live`). Called by all lanes of the row
-// together (see the top of this module).
-fn traverse_row2(o0: vec3<f32>, d0: vec3<f32>, t_max0: f32, live0: bool, o1: vec3<f32>, d1: vec3<f32>, t_max1: f32, live1: bool, shadow: bool) -> Trace2 {
+// Trace this lane's four rays. Called by all lanes of the row together (see the top of
+// this module).
+fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
     if !TWO_LEVEL && PACKED_NODES && !RAY_TREE {
-        return traverse_packet2(o0, d0, t_max0, live0, o1, d1, t_max1, live1, shadow);
+        return traverse_packet4(r, shadow);
     }
     // Not a scene the host chooses packets for (the condition is constant, so only one
     // of the two walks is compiled).
-    return Trace2(traverse_live(o0, d0, t_max0, shadow, live0), traverse_live(o1, d1, t_max1, shadow, live1));
+    return Trace4(
+        traverse_live(r.o0, r.d0, r.t_max.x, shadow, r.live.x),
+        traverse_live(r.o1, r.d1, r.t_max.y, shadow, r.live.y),
+        traverse_live(r.o2, r.d2, r.t_max.z, shadow, r.live.z),
+        traverse_live(r.o3, r.d3, r.t_max.w, shadow, r.live.w),
+    );
 }

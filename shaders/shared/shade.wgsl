@@ -290,33 +290,58 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
     return color;
 }
 
-// Two colours, of the two pixels a lane traces with PACKETS.
-struct Pair {
+// Four colours, of the four pixels a lane traces with PACKETS.
+struct Quad {
     a: vec3<f32>,
     b: vec3<f32>,
+    c: vec3<f32>,
+    d: vec3<f32>,
 }
 
-// `shade_local` for a lane's two surfaces (with PACKETS): each light's two shadow rays
-// in one walk of the row, which every lane takes part in (a surface that is not `live`,
-// a stand-in for a camera ray that missed, traces no shadow ray).
-fn shade_pair(s0: Surface, s1: Surface, dir0: vec3<f32>, dir1: vec3<f32>, mat0: Material, mat1: Material, live0: bool, live1: bool) -> Pair {
-    let tex0 = surface_texture(s0, mat0);
-    let tex1 = surface_texture(s1, mat1);
-    let diffuse0 = mat0.diffuse * tex0;
-    let diffuse1 = mat1.diffuse * tex1;
-    var color = Pair(mat0.ambient * tex0 * params.ambient, mat1.ambient * tex1 * params.ambient);
+// A surface seen along `dir`, as `shade_quad` takes it: shaded where `live` (else a
+// stand-in for a camera ray that missed, which traces no shadow ray).
+struct Shaded {
+    s: Surface,
+    dir: vec3<f32>,
+    mat: Material,
+    live: bool,
+}
+
+// The ambient term of a surface, and its textured diffuse colour.
+fn local_colors(p: Shaded) -> mat2x3<f32> {
+    let tex = surface_texture(p.s, p.mat);
+    return mat2x3<f32>(p.mat.ambient * tex * params.ambient, p.mat.diffuse * tex);
+}
+
+// A light's term at a shaded surface for the shadow ray `r` that came back with `t`.
+fn shaded_term(p: Shaded, diffuse: vec3<f32>, r: LightRay, t: Trace) -> vec3<f32> {
+    if !r.lit || t.transmittance == 0.0 {
+        return vec3<f32>(0.0);
+    }
+    return light_term(p.s, p.dir, p.mat, diffuse, r, t.transmittance);
+}
+
+// `shade_local` for a lane's four surfaces (with PACKETS): each light's four shadow rays
+// in one walk of the row, which every lane takes part in.
+fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded) -> Quad {
+    let k0 = local_colors(p0);
+    let k1 = local_colors(p1);
+    let k2 = local_colors(p2);
+    let k3 = local_colors(p3);
+    var color = Quad(k0[0], k1[0], k2[0], k3[0]);
     for (var i = 0u; i < params.light_count; i++) {
         let light = lights[i];
-        let r0 = light_ray(s0, light, live0);
-        let r1 = light_ray(s1, light, live1);
-        shadow_rays += u32(r0.lit) + u32(r1.lit);
-        let t = traverse_row2(r0.origin, r0.dir, r0.t_max, r0.lit, r1.origin, r1.dir, r1.t_max, r1.lit, true);
-        if r0.lit && t.a.transmittance > 0.0 {
-            color.a += light_term(s0, dir0, mat0, diffuse0, r0, t.a.transmittance);
-        }
-        if r1.lit && t.b.transmittance > 0.0 {
-            color.b += light_term(s1, dir1, mat1, diffuse1, r1, t.b.transmittance);
-        }
+        let r0 = light_ray(p0.s, light, p0.live);
+        let r1 = light_ray(p1.s, light, p1.live);
+        let r2 = light_ray(p2.s, light, p2.live);
+        let r3 = light_ray(p3.s, light, p3.live);
+        shadow_rays += u32(r0.lit) + u32(r1.lit) + u32(r2.lit) + u32(r3.lit);
+        let rays = Rays4(r0.origin, r0.dir, r1.origin, r1.dir, r2.origin, r2.dir, r3.origin, r3.dir, vec4<f32>(r0.t_max, r1.t_max, r2.t_max, r3.t_max), vec4<bool>(r0.lit, r1.lit, r2.lit, r3.lit));
+        let t = traverse_row4(rays, true);
+        color.a += shaded_term(p0, k0[1], r0, t.a);
+        color.b += shaded_term(p1, k1[1], r1, t.b);
+        color.c += shaded_term(p2, k2[1], r2, t.c);
+        color.d += shaded_term(p3, k3[1], r3, t.d);
     }
     return color;
 }

@@ -40,14 +40,13 @@ const COUNTER_BYTES: u64 = 8;
 
 impl<'a> GpuRenderer<'a> {
     /// The trace stage's invocations for a trace window: one per pixel, or with the row
-    /// packets one per two pixels side by side (shaders/trace.wgsl, `main_pairs`).
+    /// packets one per four pixels, 2x2 cells of them (shaders/trace.wgsl, `main_quads`).
     fn trace_invocations(&self, trace: &Window) -> [u32; 2] {
-        let width = if self.packets {
-            trace.width.div_ceil(2)
+        if self.packets {
+            [trace.width.div_ceil(2), trace.height.div_ceil(2)]
         } else {
-            trace.width
-        };
-        [width, trace.height]
+            [trace.width, trace.height]
+        }
     }
 
     /// Upload a scene and compile both stages.
