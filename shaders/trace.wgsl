@@ -163,23 +163,32 @@ fn trace_primary(ray: Ray) -> vec3<f32> {
 // The AOV samples of a lane's four pixels (with PACKETS).
 var<private> quad_aovs: array<AovSample, 4>;
 
-// A camera ray's surface for `shade_quad`, its AOV sample in `quad_aovs[k]`.
-fn primary_shaded(ray: Ray, hit: Hit, k: u32) -> Shaded {
+// `primary_at` for the `k`-th of a lane's four pixels, its AOV sample in `quad_aovs[k]`.
+fn primary_quad(ray: Ray, hit: Hit, k: u32) -> Primary {
     let p = primary_at(ray, hit);
     if AOVS {
         quad_aovs[k] = primary_aov_of(p, hit.t);
     }
-    return Shaded(p.s, ray.dir, p.mat, p.found && p.local_weight > 0.0);
+    return p;
 }
 
-// The pixel colour of a shaded camera ray: background where it missed, its local
-// colour's share where it has one.
-fn primary_color(p: Shaded, hit: Hit, local: vec3<f32>) -> vec3<f32> {
-    if hit.object == NO_HIT {
+// Whether a camera ray's surface is shaded: it was hit and has a local colour.
+fn primary_lit(p: Primary) -> bool {
+    return p.found && p.local_weight > 0.0;
+}
+
+// A camera ray's surface as `shade_quad` takes it.
+fn primary_shaded(p: Primary, ray: Ray) -> Shaded {
+    return Shaded(p.s, ray.dir, p.mat, primary_lit(p));
+}
+
+// The pixel colour of a camera ray whose surface's local colour is `local`: background
+// where it missed, the local colour's share where it has one.
+fn primary_color(p: Primary, local: vec3<f32>) -> vec3<f32> {
+    if !p.found {
         return params.background;
     }
-    let local_weight = 1.0 - p.mat.reflectivity - p.mat.transparency;
-    return select(vec3<f32>(0.0), local_weight * local, p.live);
+    return select(vec3<f32>(0.0), p.local_weight * local, primary_lit(p));
 }
 
 // `trace_primary` for a lane's four pixels (with PACKETS, RAY_TREE off), each camera
@@ -188,12 +197,12 @@ fn primary_color(p: Shaded, hit: Hit, local: vec3<f32>) -> vec3<f32> {
 fn trace_quad(ray0: Ray, ray1: Ray, ray2: Ray, ray3: Ray, live: vec4<bool>) -> Quad {
     let rays = Rays4(ray0.origin, ray0.dir, ray1.origin, ray1.dir, ray2.origin, ray2.dir, ray3.origin, ray3.dir, vec4<f32>(T_INF), live);
     let t = traverse_row4(rays, false);
-    let p0 = primary_shaded(ray0, t.a.hit, 0u);
-    let p1 = primary_shaded(ray1, t.b.hit, 1u);
-    let p2 = primary_shaded(ray2, t.c.hit, 2u);
-    let p3 = primary_shaded(ray3, t.d.hit, 3u);
-    let c = shade_quad(p0, p1, p2, p3);
-    return Quad(primary_color(p0, t.a.hit, c.a), primary_color(p1, t.b.hit, c.b), primary_color(p2, t.c.hit, c.c), primary_color(p3, t.d.hit, c.d));
+    let p0 = primary_quad(ray0, t.a.hit, 0u);
+    let p1 = primary_quad(ray1, t.b.hit, 1u);
+    let p2 = primary_quad(ray2, t.c.hit, 2u);
+    let p3 = primary_quad(ray3, t.d.hit, 3u);
+    let c = shade_quad(primary_shaded(p0, ray0), primary_shaded(p1, ray1), primary_shaded(p2, ray2), primary_shaded(p3, ray3));
+    return Quad(primary_color(p0, c.a), primary_color(p1, c.b), primary_color(p2, c.c), primary_color(p3, c.d));
 }
 
 // A pixel of the trace window (`id`) and whether it lies inside it.
@@ -261,21 +270,13 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         wg.x * 8u + (lid.x & 3u) + 4u * (lid.y & 1u),
         wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
     );
-    if id.x >= tile.trace_size.x || id.y >= tile.trace_size.y {
+    if !window_pixel(id) {
         return;
     }
-    let px = tile.trace_origin.x + id.x;
-    let py = tile.trace_origin.y + id.y;
-    let base = (id.y * tile.trace_size.x + id.x) * tile.sample_count;
     for (var s = 0u; s < tile.sample_count; s++) {
-        let offset = sample_offset(px, py, tile.sample_first + s);
-        let x = f32(px) + offset.x;
-        let y = f32(py) + offset.y;
-        let radiance = trace_radiance(camera_ray(x, y));
-        samples[base + s] = Sample(x, y, radiance.r, radiance.g, radiance.b);
-        if AOVS {
-            aov_samples[base + s] = primary_aov;
-        }
+        let at = sample_at(id, s);
+        let radiance = trace_radiance(camera_ray(at.x, at.y));
+        write_sample(id, s, at, radiance, primary_aov);
     }
     // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
     // know are added: every sample traces one camera ray, and without the ray tree there

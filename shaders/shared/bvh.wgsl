@@ -85,12 +85,18 @@ fn visit_analytic(index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, r
     return false;
 }
 
+// The triangles [first, end) of a packed leaf reference (first in bits 0-26, the count
+// in bits 27-30).
+fn packed_leaf_range(leaf: u32) -> vec2<u32> {
+    let first = leaf & 0x07ffffffu;
+    return vec2<u32>(first, first + ((leaf >> 27u) & 15u));
+}
+
 // Intersect a packed leaf reference's triangles; returns true when a shadow ray is
 // fully blocked.
 fn visit_packed_leaf(leaf: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result: ptr<function, Trace>) -> bool {
-    let first = leaf & 0x07ffffffu;
-    let count = (leaf >> 27u) & 15u;
-    for (var k = first; k < first + count; k++) {
+    let range = packed_leaf_range(leaf);
+    for (var k = range.x; k < range.y; k++) {
         let tri = triangle_at(k);
         let r = intersect_triangle(tri, o, d, (*result).hit.t);
         if r.x != T_INF && cross_surface(result, shadow, tri.material, Hit(r.x, r.y, r.z, 0u, k, PART_SURFACE)) {
@@ -182,6 +188,16 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
         }
     }
     return result;
+}
+
+// Four rays traced one after the other, each where it is live.
+fn traverse_each4(r: Rays4, shadow: bool) -> Trace4 {
+    return Trace4(
+        traverse_live(r.o0, r.d0, r.t_max.x, shadow, r.live.x),
+        traverse_live(r.o1, r.d1, r.t_max.y, shadow, r.live.y),
+        traverse_live(r.o2, r.d2, r.t_max.z, shadow, r.live.z),
+        traverse_live(r.o3, r.d3, r.t_max.w, shadow, r.live.w),
+    );
 }
 
 // `traverse` where `live`; no hit (and full transmittance) otherwise.

@@ -12,10 +12,5 @@ fn add_shadow_rays(n: u32) {
 // Trace this lane's four rays, one after the other. (Only the row packets' trace path,
 // compiled out here, traces four pixels per lane.)
 fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
-    return Trace4(
-        traverse_live(r.o0, r.d0, r.t_max.x, shadow, r.live.x),
-        traverse_live(r.o1, r.d1, r.t_max.y, shadow, r.live.y),
-        traverse_live(r.o2, r.d2, r.t_max.z, shadow, r.live.z),
-        traverse_live(r.o3, r.d3, r.t_max.w, shadow, r.live.w),
-    );
+    return traverse_each4(r, shadow);
 }

@@ -3,7 +3,8 @@
 // boxes, so that a node is loaded once per row instead of once per lane: lane k loads
 // word k and broadcasts hand the words to the others. llvmpipe turns every word of a
 // load with a per-lane address into a loop over the lanes, so a node costs one such loop
-// instead of eight (lavapipe, bunny / dragon: 7.2 / 8.6 -> 10.2 / 11.9 Mrays/s, see
+// instead of eight; with four pixels per lane a walk serves 32 rays (lavapipe Mesa 22.3,
+// bunny / dragon: 7.2 / 8.6 Mrays/s per lane alone, 16.9 / 18.7 with the packets; see
 // docs/performance.md).
 //
 // This module replaces shared/lanes.wgsl (each lane walks alone) where the host chose
@@ -137,9 +138,8 @@ fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
         if current == PACKED_NONE {
             break;
         }
-        let first = current & 0x07ffffffu;
-        let count = (current >> 27u) & 15u;
-        for (var k = first; k < first + count; k++) {
+        let range = packed_leaf_range(current);
+        for (var k = range.x; k < range.y; k++) {
             let tri = row_triangle(k, lane);
             ray_triangle(tri, k, r.o0, r.d0, shadow, &t0, &alive0);
             ray_triangle(tri, k, r.o1, r.d1, shadow, &t1, &alive1);
@@ -166,10 +166,5 @@ fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
     }
     // Not a scene the host chooses packets for (the condition is constant, so only one
     // of the two walks is compiled).
-    return Trace4(
-        traverse_live(r.o0, r.d0, r.t_max.x, shadow, r.live.x),
-        traverse_live(r.o1, r.d1, r.t_max.y, shadow, r.live.y),
-        traverse_live(r.o2, r.d2, r.t_max.z, shadow, r.live.z),
-        traverse_live(r.o3, r.d3, r.t_max.w, shadow, r.live.w),
-    );
+    return traverse_each4(r, shadow);
 }

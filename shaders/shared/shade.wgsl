@@ -235,8 +235,9 @@ struct LightRay {
     lit: bool,
 }
 
-fn light_ray(s: Surface, light: Light, live: bool) -> LightRay {
-    let origin = offset_origin(s.position, s.geo_normal);
+// `origin` is the surface's point offset along its geometric normal (the same for every
+// light: `offset_origin`).
+fn light_ray(s: Surface, origin: vec3<f32>, light: Light, live: bool) -> LightRay {
     var r: LightRay;
     r.origin = origin;
     r.intensity = light.color;
@@ -275,8 +276,9 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
     let tex = surface_texture(s, mat);
     let diffuse = mat.diffuse * tex;
     var color = mat.ambient * tex * params.ambient;
+    let origin = offset_origin(s.position, s.geo_normal);
     for (var i = 0u; i < params.light_count; i++) {
-        let r = light_ray(s, lights[i], true);
+        let r = light_ray(s, origin, lights[i], true);
         if !r.lit {
             continue;
         }
@@ -329,12 +331,16 @@ fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded) -> Quad {
     let k2 = local_colors(p2);
     let k3 = local_colors(p3);
     var color = Quad(k0[0], k1[0], k2[0], k3[0]);
+    let q0 = offset_origin(p0.s.position, p0.s.geo_normal);
+    let q1 = offset_origin(p1.s.position, p1.s.geo_normal);
+    let q2 = offset_origin(p2.s.position, p2.s.geo_normal);
+    let q3 = offset_origin(p3.s.position, p3.s.geo_normal);
     for (var i = 0u; i < params.light_count; i++) {
         let light = lights[i];
-        let r0 = light_ray(p0.s, light, p0.live);
-        let r1 = light_ray(p1.s, light, p1.live);
-        let r2 = light_ray(p2.s, light, p2.live);
-        let r3 = light_ray(p3.s, light, p3.live);
+        let r0 = light_ray(p0.s, q0, light, p0.live);
+        let r1 = light_ray(p1.s, q1, light, p1.live);
+        let r2 = light_ray(p2.s, q2, light, p2.live);
+        let r3 = light_ray(p3.s, q3, light, p3.live);
         shadow_rays += u32(r0.lit) + u32(r1.lit) + u32(r2.lit) + u32(r3.lit);
         let rays = Rays4(r0.origin, r0.dir, r1.origin, r1.dir, r2.origin, r2.dir, r3.origin, r3.dir, vec4<f32>(r0.t_max, r1.t_max, r2.t_max, r3.t_max), vec4<bool>(r0.lit, r1.lit, r2.lit, r3.lit));
         let t = traverse_row4(rays, true);
