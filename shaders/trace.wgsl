@@ -99,13 +99,13 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
                 // Total internal reflection: the refracted share is reflected.
                 reflect_weight += mat.transparency;
             } else {
-                tasks[count] = RayTask(offset_origin(s.position, -s.geo_normal), task.depth + 1u, normalize(refracted), task.weight * mat.transparency);
+                tasks[count] = RayTask(offset_origin(s.position, -s.geo_normal, s.magnitude), task.depth + 1u, normalize(refracted), task.weight * mat.transparency);
                 count += 1u;
                 secondary_rays += 1u;
             }
         }
         if reflect_weight > 0.0 {
-            tasks[count] = RayTask(offset_origin(s.position, s.geo_normal), task.depth + 1u, reflect_dir(ray.dir, s.normal), task.weight * reflect_weight);
+            tasks[count] = RayTask(offset_origin(s.position, s.geo_normal, s.magnitude), task.depth + 1u, reflect_dir(ray.dir, s.normal), task.weight * reflect_weight);
             count += 1u;
             secondary_rays += 1u;
         }

@@ -293,8 +293,8 @@ impl SceneBuffers {
             let [a, b, c] = mesh.corners(t as usize);
             Triangle {
                 v0: a.to_array(),
-                e1: (b - a).to_array(),
-                e2: (c - a).to_array(),
+                v1: b.to_array(),
+                v2: c.to_array(),
                 material: mesh.materials[t as usize],
                 ..Default::default()
             }

@@ -89,12 +89,12 @@ pub struct Triangle {
     pub v0: [f32; 3],
     /// Index into the material buffer (an instance's material overrides it).
     pub material: u32,
-    /// Second vertex minus the first.
-    pub e1: [f32; 3],
+    /// Second vertex (stored, not as an edge, so that neighbours share it bit for bit).
+    pub v1: [f32; 3],
     /// Padding.
     pub pad1: u32,
-    /// Third vertex minus the first.
-    pub e2: [f32; 3],
+    /// Third vertex.
+    pub v2: [f32; 3],
     /// Padding.
     pub pad2: u32,
 }

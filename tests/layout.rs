@@ -36,7 +36,7 @@ fn pod_structs_match_naga_layouts() {
     let structs = [
         fields!(BvhNode: aabb_min, left_first, aabb_max, prim_count),
         fields!(PackedNode: bounds_a, bounds_b_children),
-        fields!(Triangle: v0, material, e1, pad1, e2, pad2),
+        fields!(Triangle: v0, material, v1, pad1, v2, pad2),
         fields!(TriangleShading: vertex0, vertex1, vertex2, pad0),
         fields!(Vertex: normal, u, v, pad0, pad1, pad2),
         fields!(Object: world_to_object, kind, material, root, flags),

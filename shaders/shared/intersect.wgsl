@@ -31,6 +31,11 @@ fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
     return 1.0 / select(vec3<f32>(1e-30), d, abs(d) > vec3<f32>(1e-30));
 }
 
+// Scale of a slab test's exit distance that makes it conservative: 1 + 2 gamma(3) rounded
+// up (Ize, "Robust BVH Ray Traversal", JCGT 2013), so that rounding never lets a ray slip
+// past a box that holds its hit, flat boxes (a planar mesh) included.
+const BOX_EXIT_SCALE: f32 = 1.0000005;
+
 // Where the ray enters the box within [0, t_max], or T_INF when it misses.
 fn box_entry(aabb_min: vec3<f32>, aabb_max: vec3<f32>, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32) -> f32 {
     let t0 = (aabb_min - o) * inv_d;
@@ -38,22 +43,65 @@ fn box_entry(aabb_min: vec3<f32>, aabb_max: vec3<f32>, o: vec3<f32>, inv_d: vec3
     let near = min(t0, t1);
     let far = max(t0, t1);
     let t_enter = max(max(near.x, near.y), max(near.z, 0.0));
-    let t_exit = min(min(far.x, far.y), min(far.z, t_max));
+    let t_exit = min(min(min(far.x, far.y), far.z) * BOX_EXIT_SCALE, t_max);
     return select(T_INF, t_enter, t_enter <= t_exit);
 }
 
-// Möller–Trumbore. Returns (t, b1, b2) with t = T_INF on a miss; hits need 0 < t < t_max.
+// The axis along which d is largest in magnitude (ties go to the later axis).
+fn dominant_axis(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if a.x > a.y && a.x > a.z {
+        return 0u;
+    }
+    return select(2u, 1u, a.y > a.z);
+}
+
+// The components of v in the ray frame of the watertight test: the ray's dominant axis
+// kz last, the other two before it in cyclic order, swapped when the ray points down that
+// axis (`flip`) so that the winding is kept.
+fn ray_axes(v: vec3<f32>, kz: u32, flip: bool) -> vec3<f32> {
+    var p = v;
+    if kz == 0u {
+        p = v.yzx;
+    } else if kz == 1u {
+        p = v.zxy;
+    }
+    return select(p, p.yxz, flip);
+}
+
+// Watertight ray/triangle test (Woop, Benthin and Wald, "Watertight Ray/Triangle
+// Intersection", JCGT 2013). Returns (t, b1, b2) with t = T_INF on a miss; hits need
+// 0 < t < t_max. The vertices are moved to the ray's origin and sheared so that the ray
+// runs along +z; three 2D edge functions then decide the hit. A shared edge gives its two
+// triangles the same two products in the other order, so exactly negated values: no ray
+// passes between neighbours, and one at a shared vertex hits at least one of them. The
+// distance is interpolated from the vertices' sheared z, accurate even for slivers.
 fn intersect_triangle(tri: Triangle, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec3<f32> {
-    let p = cross(d, tri.e2);
-    let det = dot(tri.e1, p);
+    let kz = dominant_axis(d);
+    let flip = ray_axes(d, kz, false).z < 0.0;
+    let dp = ray_axes(d, kz, flip);
+    let sz = 1.0 / dp.z;
+    let sx = dp.x * sz;
+    let sy = dp.y * sz;
+    let a = ray_axes(tri.v0 - o, kz, flip);
+    let b = ray_axes(tri.v1 - o, kz, flip);
+    let c = ray_axes(tri.v2 - o, kz, flip);
+    let ax = a.x - sx * a.z;
+    let ay = a.y - sy * a.z;
+    let bx = b.x - sx * b.z;
+    let by = b.y - sy * b.z;
+    let cx = c.x - sx * c.z;
+    let cy = c.y - sy * c.z;
+    let u = cx * by - cy * bx;
+    let v = ax * cy - ay * cx;
+    let w = bx * ay - by * ax;
+    let mixed = (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0);
+    let det = u + v + w;
+    let t_scaled = u * (sz * a.z) + v * (sz * b.z) + w * (sz * c.z);
     let inv_det = 1.0 / det;
-    let s = o - tri.v0;
-    let b1 = dot(s, p) * inv_det;
-    let q = cross(s, tri.e1);
-    let b2 = dot(d, q) * inv_det;
-    let t = dot(tri.e2, q) * inv_det;
-    let hit = det != 0.0 && b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 && t > 0.0 && t < t_max;
-    return vec3<f32>(select(T_INF, t, hit), b1, b2);
+    let t = t_scaled * inv_det;
+    let hit = !mixed && det != 0.0 && t > 0.0 && t < t_max;
+    return vec3<f32>(select(T_INF, t, hit), v * inv_det, w * inv_det);
 }
 
 // The two roots of a t^2 + 2 b t + c = 0 (t0 <= t1), or T_INF twice when there are none.

@@ -50,7 +50,7 @@ fn row_node(i: u32, lane: u32) -> PackedNode {
     );
 }
 
-// Triangle `i`, the same in every lane: lanes 0-7 load v0, e1 and the x and y of e2
+// Triangle `i`, the same in every lane: lanes 0-7 load v0, v1 and the x and y of v2
 // (words 0-2, 4-6, 8, 9 of its 12), then the last edge's z (word 10) and the material
 // (word 3).
 fn row_triangle(i: u32, lane: u32) -> Triangle {

@@ -2,8 +2,15 @@
 // shadows (the report's chapters 4 and 9.2). Twin: src/cpu/shade.rs.
 
 const PI: f32 = 3.14159265358979;
-// Secondary and shadow rays start this far (relative to the hit's magnitude) off the surface.
-const RAY_OFFSET: f32 = 1e-4;
+// Secondary and shadow rays start off the surface as in Waechter and Binder, "A Fast and
+// Robust Method for Avoiding Self-Intersection" (Ray Tracing Gems, 2019): each coordinate
+// moves OFFSET_ULPS units in the last place along the normal, or, within OFFSET_NEAR of
+// zero, OFFSET_FLOAT absolutely; both thresholds are relative to the size of the values
+// the coordinate was computed from (`Surface::magnitude`), so the offset scales with the
+// scene (the paper's constants for a magnitude of 1).
+const OFFSET_ULPS: f32 = 256.0;
+const OFFSET_NEAR: f32 = 0.03125;
+const OFFSET_FLOAT: f32 = 1.52587890625e-5;
 
 // Rays traced by this invocation, for the counters.
 var<private> shadow_rays: u32;
@@ -21,6 +28,9 @@ struct Surface {
     // primitive's winding or its outside points to).
     front: bool,
     material: u32,
+    // Per axis, the size of the values the position was computed from (|origin| +
+    // |t dir|), which its rounding error scales with.
+    magnitude: vec3<f32>,
 }
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
@@ -124,6 +134,7 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
     }
     var s: Surface;
     s.position = ray.origin + hit.t * ray.dir;
+    s.magnitude = abs(ray.origin) + abs(hit.t * ray.dir);
     s.uv = vec2<f32>(0.0);
     var n_obj: vec3<f32>;
     var ns_obj: vec3<f32>;
@@ -131,7 +142,9 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
     var dpdv = vec3<f32>(0.0);
     if !ANALYTIC || hit.prim != NO_HIT {
         let tri = triangle_at(hit.prim);
-        n_obj = cross(tri.e1, tri.e2);
+        let e1 = tri.v1 - tri.v0;
+        let e2 = tri.v2 - tri.v0;
+        n_obj = cross(e1, e2);
         ns_obj = n_obj;
         let w = 1.0 - hit.u - hit.v;
         var uv0 = vec2<f32>(0.0, 0.0);
@@ -158,8 +171,8 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
             let duv2 = uv2 - uv0;
             let det = duv1.x * duv2.y - duv1.y * duv2.x;
             if det != 0.0 {
-                dpdu = (duv2.y * tri.e1 - duv1.y * tri.e2) / det;
-                dpdv = (duv1.x * tri.e2 - duv2.x * tri.e1) / det;
+                dpdu = (duv2.y * e1 - duv1.y * e2) / det;
+                dpdv = (duv1.x * e2 - duv2.x * e1) / det;
             }
         }
         s.material = tri.material;
@@ -202,10 +215,12 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
     return s;
 }
 
-// A ray origin just off the surface at p, on the side n points to.
-fn offset_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let a = abs(p);
-    return p + n * (RAY_OFFSET * max(1.0, max(a.x, max(a.y, a.z))));
+// A ray origin just off the surface at p, on the side n (unit) points to; m is p's
+// magnitude (`Surface::magnitude`).
+fn offset_origin(p: vec3<f32>, n: vec3<f32>, m: vec3<f32>) -> vec3<f32> {
+    let steps = vec3<i32>(OFFSET_ULPS * n);
+    let moved = bitcast<vec3<f32>>(bitcast<vec3<i32>>(p) + select(steps, -steps, p < vec3<f32>(0.0)));
+    return select(moved, p + OFFSET_FLOAT * m * n, abs(p) <= OFFSET_NEAR * m);
 }
 
 // The texture colour at a surface (white without a texture).
@@ -276,7 +291,7 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
     let tex = surface_texture(s, mat);
     let diffuse = mat.diffuse * tex;
     var color = mat.ambient * tex * params.ambient;
-    let origin = offset_origin(s.position, s.geo_normal);
+    let origin = offset_origin(s.position, s.geo_normal, s.magnitude);
     for (var i = 0u; i < params.light_count; i++) {
         let r = light_ray(s, origin, lights[i], true);
         if !r.lit {
@@ -331,10 +346,10 @@ fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded) -> Quad {
     let k2 = local_colors(p2);
     let k3 = local_colors(p3);
     var color = Quad(k0[0], k1[0], k2[0], k3[0]);
-    let q0 = offset_origin(p0.s.position, p0.s.geo_normal);
-    let q1 = offset_origin(p1.s.position, p1.s.geo_normal);
-    let q2 = offset_origin(p2.s.position, p2.s.geo_normal);
-    let q3 = offset_origin(p3.s.position, p3.s.geo_normal);
+    let q0 = offset_origin(p0.s.position, p0.s.geo_normal, p0.s.magnitude);
+    let q1 = offset_origin(p1.s.position, p1.s.geo_normal, p1.s.magnitude);
+    let q2 = offset_origin(p2.s.position, p2.s.geo_normal, p2.s.magnitude);
+    let q3 = offset_origin(p3.s.position, p3.s.geo_normal, p3.s.magnitude);
     for (var i = 0u; i < params.light_count; i++) {
         let light = lights[i];
         let r0 = light_ray(p0.s, q0, light, p0.live);

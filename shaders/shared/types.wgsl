@@ -24,14 +24,15 @@ struct PackedNode {
 }
 
 // Must be kept in sync with `Triangle` in src/types.rs.
-// A triangle for intersection, in BVH leaf order: the first vertex and the two edges.
+// A triangle for intersection, in BVH leaf order: its three vertices (not edges, so that
+// neighbouring triangles share an edge bit for bit and the test stays watertight).
 struct Triangle {
     v0: vec3<f32>,
     // Index into `materials` (an instance's material overrides it).
     material: u32,
-    e1: vec3<f32>,
+    v1: vec3<f32>,
     pad1: u32,
-    e2: vec3<f32>,
+    v2: vec3<f32>,
     pad2: u32,
 }
 

@@ -51,6 +51,11 @@ pub fn safe_inverse(d: Vec3) -> Vec3 {
     Vec3::new(f(d.x), f(d.y), f(d.z))
 }
 
+/// Scale of a slab test's exit distance that makes it conservative: 1 + 2 γ(3) rounded up
+/// (Ize, "Robust BVH Ray Traversal", JCGT 2013), so that rounding never lets a ray slip
+/// past a box that holds its hit, flat boxes (a planar mesh) included.
+pub const BOX_EXIT_SCALE: f32 = 1.000_000_5;
+
 /// Where the ray enters the box within [0, t_max], or [`T_INF`] when it misses.
 pub fn box_entry(aabb_min: Vec3, aabb_max: Vec3, o: Vec3, inv_d: Vec3, t_max: f32) -> f32 {
     let t0 = (aabb_min - o) * inv_d;
@@ -58,24 +63,67 @@ pub fn box_entry(aabb_min: Vec3, aabb_max: Vec3, o: Vec3, inv_d: Vec3, t_max: f3
     let near = t0.min(t1);
     let far = t0.max(t1);
     let t_enter = near.x.max(near.y).max(near.z.max(0.0));
-    let t_exit = far.x.min(far.y).min(far.z.min(t_max));
+    let t_exit = (far.x.min(far.y).min(far.z) * BOX_EXIT_SCALE).min(t_max);
     if t_enter <= t_exit { t_enter } else { T_INF }
 }
 
-/// Möller–Trumbore: (t, b1, b2), t = [`T_INF`] on a miss; hits need 0 < t < t_max.
+/// The axis along which `d` is largest in magnitude (ties go to the later axis).
+pub fn dominant_axis(d: Vec3) -> u32 {
+    let a = d.abs();
+    if a.x > a.y && a.x > a.z {
+        0
+    } else if a.y > a.z {
+        1
+    } else {
+        2
+    }
+}
+
+/// The components of `v` in the ray frame of the watertight test: the ray's dominant
+/// axis `kz` last, the other two before it in cyclic order, swapped when the ray points
+/// down that axis (`flip`) so that the winding is kept.
+pub fn ray_axes(v: Vec3, kz: u32, flip: bool) -> Vec3 {
+    let p = match kz {
+        0 => Vec3::new(v.y, v.z, v.x),
+        1 => Vec3::new(v.z, v.x, v.y),
+        _ => v,
+    };
+    if flip { Vec3::new(p.y, p.x, p.z) } else { p }
+}
+
+/// Watertight ray/triangle test (Woop, Benthin and Wald, "Watertight Ray/Triangle
+/// Intersection", JCGT 2013): (t, b1, b2), t = [`T_INF`] on a miss; hits need
+/// 0 < t < t_max. The vertices are moved to the ray's origin and sheared so that the ray
+/// runs along +z; three 2D edge functions then decide the hit. A shared edge gives its two
+/// triangles the same two products in the other order, so exactly negated values: no ray
+/// passes between neighbours, and one at a shared vertex hits at least one of them. The
+/// distance is interpolated from the vertices' sheared z, accurate even for slivers.
 pub fn intersect_triangle(tri: &Triangle, o: Vec3, d: Vec3, t_max: f32) -> Vec3 {
-    let e1 = Vec3::from(tri.e1);
-    let e2 = Vec3::from(tri.e2);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
+    let kz = dominant_axis(d);
+    let flip = ray_axes(d, kz, false).z < 0.0;
+    let dp = ray_axes(d, kz, flip);
+    let sz = 1.0 / dp.z;
+    let sx = dp.x * sz;
+    let sy = dp.y * sz;
+    let a = ray_axes(Vec3::from(tri.v0) - o, kz, flip);
+    let b = ray_axes(Vec3::from(tri.v1) - o, kz, flip);
+    let c = ray_axes(Vec3::from(tri.v2) - o, kz, flip);
+    let ax = a.x - sx * a.z;
+    let ay = a.y - sy * a.z;
+    let bx = b.x - sx * b.z;
+    let by = b.y - sy * b.z;
+    let cx = c.x - sx * c.z;
+    let cy = c.y - sy * c.z;
+    let u = cx * by - cy * bx;
+    let v = ax * cy - ay * cx;
+    let w = bx * ay - by * ax;
+    let mixed = (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0);
+    let det = u + v + w;
+    let t_scaled = u * (sz * a.z) + v * (sz * b.z) + w * (sz * c.z);
     let inv_det = 1.0 / det;
-    let s = o - Vec3::from(tri.v0);
-    let b1 = s.dot(p) * inv_det;
-    let q = s.cross(e1);
-    let b2 = d.dot(q) * inv_det;
-    let t = e2.dot(q) * inv_det;
-    let hit = det != 0.0 && b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 && t > 0.0 && t < t_max;
-    Vec3::new(if hit { t } else { T_INF }, b1, b2)
+    let t = t_scaled * inv_det;
+    let hit = !mixed && det != 0.0 && t > 0.0 && t < t_max;
+    Vec3::new(if hit { t } else { T_INF }, v * inv_det, w * inv_det)
 }
 
 /// The roots of a t² + 2 b t + c = 0 (t0 <= t1), or [`T_INF`] twice.
@@ -191,8 +239,8 @@ mod tests {
     fn triangle_hit_and_miss() {
         let tri = Triangle {
             v0: [0.0, 0.0, 0.0],
-            e1: [1.0, 0.0, 0.0],
-            e2: [0.0, 1.0, 0.0],
+            v1: [1.0, 0.0, 0.0],
+            v2: [0.0, 1.0, 0.0],
             ..Default::default()
         };
         let r = intersect_triangle(&tri, Vec3::new(0.25, 0.25, 1.0), -Vec3::Z, T_INF);

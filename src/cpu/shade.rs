@@ -8,8 +8,14 @@ use crate::types::*;
 use glam::{Vec2, Vec3, Vec4};
 use std::f32::consts::PI;
 
-/// Secondary and shadow rays start this far (relative to the hit's magnitude) off the surface.
-pub const RAY_OFFSET: f32 = 1e-4;
+/// Secondary and shadow rays start off the surface as in Wächter and Binder, "A Fast and
+/// Robust Method for Avoiding Self-Intersection" (Ray Tracing Gems, 2019): each coordinate
+/// moves this many units in the last place along the normal ([`offset_origin`]).
+pub const OFFSET_ULPS: f32 = 256.0;
+/// Below this share of its magnitude a coordinate moves by [`OFFSET_FLOAT`] instead.
+pub const OFFSET_NEAR: f32 = 1.0 / 32.0;
+/// Near zero, the offset as a share of the coordinate's magnitude.
+pub const OFFSET_FLOAT: f32 = 1.0 / 65536.0;
 
 /// Rays traced besides the primary ones.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -35,6 +41,9 @@ pub struct Surface {
     pub front: bool,
     /// Material index.
     pub material: u32,
+    /// Per axis, the size of the values the position was computed from (|origin| +
+    /// |t dir|), which its rounding error scales with.
+    pub magnitude: Vec3,
 }
 
 fn srgb_to_linear(c: f32) -> f32 {
@@ -180,8 +189,8 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
     let mut material;
     if !f.analytic || hit.prim != NO_HIT {
         let tri = &scene.triangles[hit.prim as usize];
-        let e1 = Vec3::from(tri.e1);
-        let e2 = Vec3::from(tri.e2);
+        let e1 = Vec3::from(tri.v1) - Vec3::from(tri.v0);
+        let e2 = Vec3::from(tri.v2) - Vec3::from(tri.v0);
         n_obj = e1.cross(e2);
         ns_obj = n_obj;
         let w = 1.0 - hit.u - hit.v;
@@ -256,13 +265,27 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
         uv,
         front,
         material,
+        magnitude: ray.origin.abs() + (hit.t * ray.dir).abs(),
     }
 }
 
-/// A ray origin just off the surface at p, on the side n points to.
-pub fn offset_origin(p: Vec3, n: Vec3) -> Vec3 {
-    let a = p.abs();
-    p + n * (RAY_OFFSET * 1.0f32.max(a.x.max(a.y.max(a.z))))
+/// A ray origin just off the surface at p, on the side n (unit) points to; m is p's
+/// magnitude ([`Surface::magnitude`]). Both thresholds scale with m, so the offset scales
+/// with the scene (the paper's constants for a magnitude of 1).
+pub fn offset_origin(p: Vec3, n: Vec3, m: Vec3) -> Vec3 {
+    let axis = |p: f32, n: f32, m: f32| {
+        if p.abs() <= OFFSET_NEAR * m {
+            return p + OFFSET_FLOAT * m * n;
+        }
+        let steps = (OFFSET_ULPS * n) as i32;
+        let steps = if p < 0.0 { -steps } else { steps };
+        f32::from_bits((p.to_bits() as i32).wrapping_add(steps) as u32)
+    };
+    Vec3::new(
+        axis(p.x, n.x, m.x),
+        axis(p.y, n.y, m.y),
+        axis(p.z, n.z, m.z),
+    )
 }
 
 /// The texture colour at a surface (white without a texture).
@@ -291,7 +314,7 @@ pub fn shade_local(
     let ambient = Vec3::from(mat.ambient) * tex;
     let diffuse = Vec3::from(mat.diffuse) * tex;
     let mut color = ambient * Vec3::from(p.ambient);
-    let origin = offset_origin(s.position, s.geo_normal);
+    let origin = offset_origin(s.position, s.geo_normal, s.magnitude);
     for light in &scene.lights[..p.light_count as usize] {
         let l;
         let shadow_dir;

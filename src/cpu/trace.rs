@@ -89,7 +89,7 @@ pub fn trace_radiance(
                 reflect_weight += mat.transparency;
             } else {
                 tasks[count] = RayTask {
-                    origin: offset_origin(s.position, -s.geo_normal),
+                    origin: offset_origin(s.position, -s.geo_normal, s.magnitude),
                     depth: task.depth + 1,
                     dir: refracted.normalize(),
                     weight: task.weight * mat.transparency,
@@ -100,7 +100,7 @@ pub fn trace_radiance(
         }
         if reflect_weight > 0.0 {
             tasks[count] = RayTask {
-                origin: offset_origin(s.position, s.geo_normal),
+                origin: offset_origin(s.position, s.geo_normal, s.magnitude),
                 depth: task.depth + 1,
                 dir: reflect_dir(ray.dir, s.normal),
                 weight: task.weight * reflect_weight,
