@@ -4,6 +4,7 @@
 use crate::buffers::{AccelOptions, SceneBuffers};
 use crate::cpu::Traversal;
 use crate::error::{Error, Result};
+use crate::film_exr::FilmIdentity;
 use crate::gpu::shaders::ShaderDir;
 use crate::gpu::{GpuContext, GpuRenderer};
 use crate::output::{Aovs, ImageWriter, OutputSpec};
@@ -108,8 +109,9 @@ impl Summary {
 /// warning on standard error.
 pub fn run(request: &RenderRequest) -> Result<Summary> {
     let start = Instant::now();
-    // Fail on an unwritable output (and bad combinations) before any work.
-    let writer = ImageWriter::create(&spec(request))?;
+    // Fail on an unwritable output (and bad combinations) before any work; a film's
+    // writer waits for its identity, which needs the buffers.
+    let early = ImageWriter::create(&spec(request, None))?;
     let buffers = SceneBuffers::build(&request.scene, &request.accel)?;
     let scene = &request.scene;
     let frame = render::frame_with_aovs(
@@ -121,25 +123,50 @@ pub fn run(request: &RenderRequest) -> Result<Summary> {
         &scene.sampling,
         request.aovs.any(),
     );
+    let identity = request.film.then(|| FilmIdentity {
+        scene_hash: crate::film_exr::scene_hash(&buffers, &frame),
+        image: (scene.image.width, scene.image.height),
+        window: request.window,
+        samples: (request.sample_first, scene.sampling.spp),
+        sampler: scene.sampling.sampler.name().into(),
+        seed: scene.sampling.seed,
+    });
+    let writer = if identity.is_some() {
+        drop(early);
+        ImageWriter::create(&spec(request, identity.clone()))?
+    } else {
+        early
+    };
     let gpu = request.backend.open_gpu()?;
+    // Shown progress moves at least once a second on lavapipe and the CPU: smaller tiles
+    // (the same image; real GPUs keep theirs, being fast enough).
+    let mut options = request.options;
+    let slow = gpu
+        .as_ref()
+        .is_none_or(|ctx| ctx.info.device_type == wgpu::DeviceType::Cpu);
+    if options.tile_size == render::AUTO_TILE && slow && request.progress.shown() {
+        options.tile_size = render::progress_tile(options.batch_spp.min(scene.sampling.spp.max(1)));
+    }
     let (summary, writer) = match &gpu {
         Some(ctx) => {
-            let attempt = GpuRenderer::new(ctx, &buffers, &frame, &request.options)
-                .and_then(|(mut r, options)| render_with(&mut r, request, options, writer));
+            let attempt =
+                GpuRenderer::new(ctx, &buffers, &frame, &options).and_then(|(mut r, options)| {
+                    render_with(&mut r, request, options, writer, &identity)
+                });
             match attempt {
                 Ok(done) => done,
                 Err(e @ Error::Gpu(_)) if request.backend == BackendChoice::Auto => {
                     eprintln!("warning: {e}; rendering on the CPU");
-                    let writer = ImageWriter::create(&spec(request))?;
+                    let writer = ImageWriter::create(&spec(request, identity.clone()))?;
                     let mut r = CpuRenderer::new(&buffers, &frame, request.traversal);
-                    render_with(&mut r, request, request.options, writer)?
+                    render_with(&mut r, request, options, writer, &identity)?
                 }
                 Err(e) => return Err(e),
             }
         }
         None => {
             let mut r = CpuRenderer::new(&buffers, &frame, request.traversal);
-            render_with(&mut r, request, request.options, writer)?
+            render_with(&mut r, request, options, writer, &identity)?
         }
     };
     writer.finish()?;
@@ -149,13 +176,14 @@ pub fn run(request: &RenderRequest) -> Result<Summary> {
     })
 }
 
-fn spec(request: &RenderRequest) -> OutputSpec {
+fn spec(request: &RenderRequest, identity: Option<FilmIdentity>) -> OutputSpec {
     OutputSpec {
         path: request.output.clone(),
         image: (request.scene.image.width, request.scene.image.height),
         window: request.window,
         film: request.film,
         aovs: request.aovs,
+        identity,
     }
 }
 
@@ -165,6 +193,7 @@ fn render_with(
     request: &RenderRequest,
     options: RenderOptions,
     mut writer: ImageWriter,
+    identity: &Option<FilmIdentity>,
 ) -> Result<(Summary, ImageWriter)> {
     let scene = &request.scene;
     let job = Job {
@@ -195,6 +224,15 @@ fn render_with(
                 request.aovs.any(),
                 &mut |n| progress.advance(n),
             )?;
+            if let Some(id) = identity {
+                // A film records the samples it holds: only known now.
+                let id = FilmIdentity {
+                    samples: (request.sample_first, stats.spp_done),
+                    ..id.clone()
+                };
+                drop(writer);
+                writer = ImageWriter::create(&spec(request, Some(id)))?;
+            }
             writer.push_film(&film)?;
             (stats, stats.spp_done)
         }

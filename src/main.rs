@@ -244,6 +244,9 @@ struct RenderArgs {
 fn main() -> ExitCode {
     quiet_headless_vulkan_layers();
     env_logger_init();
+    if let Err(e) = strahl::interrupt::install() {
+        eprintln!("warning: interruptions may leave temporary files: {e}");
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render_command(*args),
@@ -418,6 +421,7 @@ fn merge_command(args: MergeArgs) -> anyhow::Result<()> {
         window: film.window,
         film: false,
         aovs,
+        identity: None,
     })?;
     writer.push_film(&film)?;
     writer.finish()?;

@@ -2,203 +2,190 @@
 //! pixels) added up into one film, exactly as one machine would have rendered it.
 
 use crate::error::{Error, Result};
+pub use crate::film_exr::{FilmFile, read_film};
+use crate::film_exr::{FilmIdentity, bad};
 use crate::output::Aovs;
 use crate::render::{Film, Window};
-use crate::types::{AovPixel, FilmPixel};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// A film EXR as read: the image size, the window it covers, and its sums.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FilmFile {
-    /// The file.
-    pub path: PathBuf,
-    /// The whole image's size (the display window).
-    pub image: (u32, u32),
-    /// Its sums.
-    pub film: Film,
-    /// Which AOVs it holds.
-    pub aovs: Aovs,
-}
+/// The most distinct sample ranges a merge takes.
+pub const MAX_SAMPLE_RANGES: usize = 64;
 
-fn bad(path: &Path, message: impl Into<String>) -> Error {
-    Error::Parse {
-        location: crate::error::Location::file(path),
-        message: message.into(),
-    }
-}
-
-/// Read a film EXR written by `strahl render --tile/--crop/--spp-offset ... -o X.exr`.
-pub fn read_film(path: &Path) -> Result<FilmFile> {
-    use exr::prelude::{AttributeValue, ReadChannels, ReadLayers, Text, read};
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_file(path)
-        .map_err(|e| match e {
-            exr::error::Error::Io(io) => crate::Error::read(path, io),
-            other => bad(path, format!("not a readable EXR file: {other}")),
-        })?;
-    let display = image.attributes.display_window;
-    if display.position.x() != 0 || display.position.y() != 0 {
-        return Err(bad(path, "the display window does not start at (0, 0)"));
-    }
-    let layer = match image.layer_data.as_slice() {
-        [layer] => layer,
-        _ => return Err(bad(path, "expected one layer")),
-    };
-    let is_film = layer
-        .attributes
-        .other
-        .get(&Text::from("strahl"))
-        .is_some_and(|v| matches!(v, AttributeValue::Text(t) if t == "film"));
-    if !is_film {
-        return Err(bad(
-            path,
-            "not a strahl film (render tiles with --tile, --crop or --spp-offset to an .exr file)",
-        ));
-    }
-    let pos = layer.attributes.layer_position;
-    let (w, h) = (layer.size.x() as u32, layer.size.y() as u32);
-    if pos.x() < 0 || pos.y() < 0 {
-        return Err(bad(
-            path,
-            "the data window starts left of or above the image",
-        ));
-    }
-    let window = Window {
-        x: pos.x() as u32,
-        y: pos.y() as u32,
-        width: w,
-        height: h,
-    };
-    let (iw, ih) = (display.size.x() as u32, display.size.y() as u32);
-    if window.x + w > iw || window.y + h > ih {
-        return Err(bad(path, "the data window reaches outside the image"));
-    }
-    let channel = |name: &str| -> Option<Vec<f32>> {
-        layer
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == name)
-            .map(|c| c.sample_data.values_as_f32().collect())
-    };
-    let need = |name: &str| channel(name).ok_or_else(|| bad(path, format!("no `{name}` channel")));
-    let (r, g, b, weight) = (need("R")?, need("G")?, need("B")?, need("W")?);
-    let aovs = Aovs {
-        depth: channel("depth.Z").is_some(),
-        normal: channel("normal.X").is_some(),
-        albedo: channel("albedo.R").is_some(),
-    };
-    let mut film = Film::new(window, aovs.any());
-    for k in 0..film.pixels.len() {
-        film.pixels[k] = FilmPixel {
-            r: r[k],
-            g: g[k],
-            b: b[k],
-            weight: weight[k],
-        };
-    }
-    if aovs.any() {
-        let get = |name: &str| channel(name).unwrap_or_else(|| vec![0.0; film.pixels.len()]);
-        let (dz, dw) = (get("depth.Z"), get("depth.W"));
-        let (nx, ny, nz) = (get("normal.X"), get("normal.Y"), get("normal.Z"));
-        let (ar, ag, ab) = (get("albedo.R"), get("albedo.G"), get("albedo.B"));
-        for (k, a) in film.aovs.iter_mut().enumerate() {
-            *a = AovPixel {
-                depth: dz[k],
-                hit_weight: dw[k],
-                normal_x: nx[k],
-                normal_y: ny[k],
-                normal_z: nz[k],
-                albedo_r: ar[k],
-                albedo_g: ag[k],
-                albedo_b: ab[k],
-            };
-        }
-    }
-    Ok(FilmFile {
-        path: path.to_path_buf(),
-        image: (iw, ih),
-        film,
-        aovs,
-    })
-}
-
-/// Add film files up into one film over the union of their windows. Files over the
-/// same pixels (sample shards) add; every pixel of the union must be covered.
-pub fn merge(files: &[FilmFile]) -> Result<(u32, u32, Film, Aovs)> {
-    let first = files.first().ok_or_else(|| Error::Argument {
+fn argument(message: String) -> Error {
+    Error::Argument {
         flag: "TILES".into(),
-        message: "give at least one film EXR".into(),
-    })?;
-    let image = first.image;
-    let aovs = first.aovs;
-    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
-    for f in files {
-        if f.image != image {
+        message,
+    }
+}
+
+/// Check that the files are parts of one render: the same scene and settings (by their
+/// recorded identity) and, together, every pixel of the image exactly once with the same
+/// samples, each pixel's sample ranges joining without gap or overlap. Errors name the
+/// offending file.
+pub fn check_set(files: &[FilmFile]) -> Result<()> {
+    let first = files
+        .first()
+        .ok_or_else(|| argument("give at least one film EXR".into()))?;
+    let ids: Vec<&FilmIdentity> = files
+        .iter()
+        .map(|f| {
+            f.identity.as_ref().ok_or_else(|| {
+                bad(
+                    &f.path,
+                    "records no scene, window or samples (written by an older strahl: render it again)",
+                )
+            })
+        })
+        .collect::<Result<_>>()?;
+    let id0 = ids[0];
+    for (f, id) in files.iter().zip(&ids) {
+        let other = |what: &str, a: String, b: String| {
+            bad(
+                &f.path,
+                format!("has {what} {a}, {} has {b}", first.path.display()),
+            )
+        };
+        if id.image != id0.image {
+            let size = |s: (u32, u32)| format!("{}x{}", s.0, s.1);
+            return Err(other("image size", size(id.image), size(id0.image)));
+        }
+        if id.sampler != id0.sampler {
+            return Err(other("sampler", id.sampler.clone(), id0.sampler.clone()));
+        }
+        if id.seed != id0.seed {
+            return Err(other("seed", id.seed.to_string(), id0.seed.to_string()));
+        }
+        if id.scene_hash != id0.scene_hash {
             return Err(bad(
                 &f.path,
                 format!(
-                    "is of a {}x{} image, {} of {}x{}",
-                    f.image.0,
-                    f.image.1,
-                    first.path.display(),
-                    image.0,
-                    image.1
+                    "is of another scene or other settings (spp, filter, depth, AOVs, camera) than {}",
+                    first.path.display()
                 ),
             ));
         }
+    }
+    // The distinct sample ranges, and per pixel the set of them that covers it.
+    let mut ranges: Vec<(u32, u32)> = ids.iter().map(|id| id.samples).collect();
+    ranges.sort_unstable();
+    ranges.dedup();
+    if ranges.len() > MAX_SAMPLE_RANGES {
+        return Err(argument(format!(
+            "{} distinct sample ranges, at most {MAX_SAMPLE_RANGES} can be merged",
+            ranges.len()
+        )));
+    }
+    let (w, h) = id0.image;
+    let mut masks = vec![0u64; w as usize * h as usize];
+    for (k, (f, id)) in files.iter().zip(&ids).enumerate() {
+        let bit = 1u64 << ranges.binary_search(&id.samples).expect("listed");
+        let win = id.window;
+        for y in win.y..win.y + win.height {
+            for x in win.x..win.x + win.width {
+                let m = &mut masks[(y * w + x) as usize];
+                if *m & bit != 0 {
+                    let twin = files[..k]
+                        .iter()
+                        .zip(&ids)
+                        .find(|(_, o)| o.samples == id.samples && contains(&o.window, x, y))
+                        .map_or_else(String::new, |(o, _)| format!(" as {}", o.path.display()));
+                    let (a, n) = id.samples;
+                    return Err(bad(
+                        &f.path,
+                        format!(
+                            "covers pixel ({x}, {y}) with samples {a}..{} again{twin} (duplicate or overlapping tile)",
+                            a + n
+                        ),
+                    ));
+                }
+                *m |= bit;
+            }
+        }
+    }
+    // Every pixel's ranges must chain from the first sample to the last.
+    let start = ranges.iter().map(|r| r.0).min().unwrap_or(0);
+    let end = ranges
+        .iter()
+        .map(|r| r.0 as u64 + r.1 as u64)
+        .max()
+        .unwrap_or(0);
+    let mut checked: Vec<u64> = Vec::new();
+    for (k, &m) in masks.iter().enumerate() {
+        if checked.contains(&m) {
+            continue;
+        }
+        let (x, y) = (k as u32 % w, k as u32 / w);
+        if m == 0 {
+            return Err(argument(format!(
+                "pixel ({x}, {y}) of the {w}x{h} image is uncovered: no file holds it (a tile is missing)"
+            )));
+        }
+        let mut at = start as u64;
+        for (i, &(a, n)) in ranges.iter().enumerate() {
+            if m & (1 << i) == 0 {
+                continue;
+            }
+            let culprit = || {
+                files
+                    .iter()
+                    .zip(&ids)
+                    .find(|(_, id)| id.samples == (a, n) && contains(&id.window, x, y))
+                    .map_or_else(String::new, |(f, _)| f.path.display().to_string())
+            };
+            if (a as u64) < at {
+                return Err(bad(
+                    Path::new(&culprit()),
+                    format!(
+                        "its samples {a}..{} at pixel ({x}, {y}) overlap another file's (shards must not share samples)",
+                        a as u64 + n as u64
+                    ),
+                ));
+            }
+            if a as u64 > at {
+                return Err(argument(format!(
+                    "pixel ({x}, {y}) lacks samples {at}..{a} (a sample shard is missing before {})",
+                    culprit()
+                )));
+            }
+            at = a as u64 + n as u64;
+        }
+        if at != end {
+            return Err(argument(format!(
+                "pixel ({x}, {y}) has samples {start}..{at} but others reach {end} (a tile or shard is missing)"
+            )));
+        }
+        checked.push(m);
+    }
+    Ok(())
+}
+
+fn contains(w: &Window, x: u32, y: u32) -> bool {
+    x >= w.x && x < w.x + w.width && y >= w.y && y < w.y + w.height
+}
+
+/// Add film files up into one film of the whole image, after [`check_set`]: tiles join,
+/// sample shards over the same pixels add.
+pub fn merge(files: &[FilmFile]) -> Result<(u32, u32, Film, Aovs)> {
+    check_set(files)?;
+    let first = &files[0];
+    let (width, height) = first.image;
+    let aovs = first.aovs;
+    for f in files {
         if f.aovs != aovs {
             return Err(bad(
                 &f.path,
                 format!("has other AOVs than {}", first.path.display()),
             ));
         }
-        let w = f.film.window;
-        x0 = x0.min(w.x);
-        y0 = y0.min(w.y);
-        x1 = x1.max(w.x + w.width);
-        y1 = y1.max(w.y + w.height);
     }
-    let window = Window {
-        x: x0,
-        y: y0,
-        width: x1 - x0,
-        height: y1 - y0,
-    };
+    let window = Window::full(width, height);
     let mut film = Film::new(window, aovs.any());
-    let mut covered = vec![false; window.pixels() as usize];
     for f in files {
-        let w = f.film.window;
         let tile = crate::render::TileFilm {
             pixels: f.film.pixels.clone(),
             aovs: f.film.aovs.clone(),
         };
-        film.add(&w, &tile);
-        for y in w.y..w.y + w.height {
-            let row = ((y - window.y) * window.width + (w.x - window.x)) as usize;
-            covered[row..row + w.width as usize]
-                .iter_mut()
-                .for_each(|c| *c = true);
-        }
+        film.add(&f.film.window, &tile);
     }
-    if let Some(k) = covered.iter().position(|c| !c) {
-        let (x, y) = (
-            window.x + k as u32 % window.width,
-            window.y + k as u32 / window.width,
-        );
-        return Err(Error::Argument {
-            flag: "TILES".into(),
-            message: format!(
-                "the tiles leave pixel ({x}, {y}) uncovered ({} of {} pixels covered)",
-                covered.iter().filter(|c| **c).count(),
-                covered.len()
-            ),
-        });
-    }
-    Ok((image.0, image.1, film, aovs))
+    Ok((width, height, film, aovs))
 }

@@ -79,9 +79,14 @@ impl AtomicFile {
             name.to_string_lossy(),
             std::process::id()
         ));
-        let file = File::create(&temp).map_err(|e| Error::Write {
-            path: path.to_path_buf(),
-            message: e.to_string(),
+        // Tracked before it exists, so that an interruption never leaves it behind.
+        crate::interrupt::track(&temp);
+        let file = File::create(&temp).map_err(|e| {
+            crate::interrupt::untrack(&temp);
+            Error::Write {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            }
         })?;
         Ok(Self {
             path: path.to_path_buf(),
@@ -122,7 +127,8 @@ impl AtomicFile {
         let file = file.into_inner().map_err(|e| write_err(e.into_error()))?;
         file.sync_all().map_err(write_err)?;
         drop(file);
-        std::fs::rename(&self.temp, &self.path).map_err(write_err)?;
+        crate::interrupt::settle(&self.temp, || std::fs::rename(&self.temp, &self.path))
+            .map_err(write_err)?;
         // Renamed: nothing left to remove.
         self.temp = PathBuf::new();
         Ok(())
@@ -134,6 +140,7 @@ impl Drop for AtomicFile {
         if !self.temp.as_os_str().is_empty() {
             self.file.take();
             let _ = std::fs::remove_file(&self.temp);
+            crate::interrupt::untrack(&self.temp);
         }
     }
 }
@@ -188,6 +195,8 @@ pub struct OutputSpec {
     pub film: bool,
     /// The AOVs.
     pub aovs: Aovs,
+    /// What a film holds, recorded in its attributes ([`crate::film_exr`]).
+    pub identity: Option<crate::film_exr::FilmIdentity>,
 }
 
 /// One value of a pixel for an output channel.
@@ -657,10 +666,15 @@ fn write_exr(
         LineOrder::Increasing,
     );
     if spec.film {
-        header.own_attributes.other.insert(
-            Text::from("strahl"),
-            exr::meta::attribute::AttributeValue::Text(Text::from("film")),
-        );
+        let (mark, value) = crate::film_exr::FILM_MARK;
+        let attributes = match &spec.identity {
+            Some(id) => id.attributes(),
+            None => vec![(
+                Text::from(mark),
+                exr::meta::attribute::AttributeValue::Text(Text::from(value)),
+            )],
+        };
+        header.own_attributes.other.extend(attributes);
     }
     let headers = smallvec::smallvec![header];
     let raw = spec.film;

@@ -44,6 +44,17 @@ pub struct Progress {
     last_percent: Option<u32>,
 }
 
+impl ProgressMode {
+    /// Whether progress will be shown (`auto` shows a bar on a terminal).
+    pub fn shown(self) -> bool {
+        match self {
+            ProgressMode::Auto => std::io::stderr().is_terminal(),
+            ProgressMode::Bar | ProgressMode::Plain => true,
+            ProgressMode::None => false,
+        }
+    }
+}
+
 impl Progress {
     /// Start reporting on `total` samples (and a time budget, if the render has one).
     pub fn new(mode: ProgressMode, total: u64, budget: Option<Duration>) -> Self {

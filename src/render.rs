@@ -80,6 +80,18 @@ pub const GPU_TILE: u32 = 512;
 /// trace stage; see docs/performance.md).
 pub const CPU_ADAPTER_TILE: u32 = 2048;
 
+/// Samples per dispatch (tile pixels times batch) when progress is shown on lavapipe or
+/// the CPU twin: a few tenths of a second there, so progress moves at least once a second.
+pub const PROGRESS_PIECE_SAMPLES: u64 = 1 << 18;
+
+/// The tile side that keeps a dispatch of `batch_spp` samples per pixel within
+/// [`PROGRESS_PIECE_SAMPLES`] (a multiple of 8, from 64 to [`GPU_TILE`]). The tile size
+/// does not change the image, only how often progress is reported.
+pub fn progress_tile(batch_spp: u32) -> u32 {
+    let side = ((PROGRESS_PIECE_SAMPLES / batch_spp.max(1) as u64) as f64).sqrt() as u32;
+    (side / 8 * 8).clamp(64, GPU_TILE)
+}
+
 /// How a render is cut into dispatches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RenderOptions {
@@ -487,9 +499,27 @@ pub fn render(
     Ok(stats)
 }
 
-/// Render a job progressively: pass after pass of `batch_spp` samples over the whole
-/// window, until every sample is done or the next pass would end after `deadline`
-/// (at least one pass always runs). Returns the film and the samples per pixel done.
+/// Share of the time left that the next pass of a time-limited render is sized to fill,
+/// leaving room for a pass slower than the last.
+pub const PASS_TIME_SHARE: f64 = 0.8;
+
+/// The samples per pixel of the next pass of a time-limited render: as many as fit
+/// [`PASS_TIME_SHARE`] of the time `left` at `seconds_per_spp`, at most `max`; zero when
+/// not even one fits (the render stops).
+pub fn pass_size(left: f64, seconds_per_spp: f64, max: u32) -> u32 {
+    if left <= 0.0 {
+        return 0;
+    }
+    let fit = (PASS_TIME_SHARE * left / seconds_per_spp.max(1e-9)).floor();
+    fit.min(max as f64) as u32
+}
+
+/// Render a job progressively: pass after pass over the whole window. Without a
+/// `deadline` the passes are `batch_spp` samples each, until every sample is done. With
+/// one, the first pass is a single sample per pixel, and each later pass is sized from
+/// the speed measured so far to end before the deadline ([`pass_size`]): the render stops
+/// within the budget plus at most that first small pass. Returns the film and the stats
+/// (with the samples per pixel done).
 pub fn render_progressive(
     renderer: &mut dyn TileRenderer,
     job: &Job,
@@ -502,14 +532,27 @@ pub fn render_progressive(
     let reach = filter_reach(job.sampling.radius);
     let mut film = Film::new(job.window, aovs);
     let mut stats = RenderStats::default();
-    let passes = batches(job.sample_first, job.sampling.spp, job.options.batch_spp);
-    let mut last_pass = std::time::Duration::ZERO;
-    for (k, &(first, count)) in passes.iter().enumerate() {
-        if let Some(deadline) = deadline {
-            if k > 0 && Instant::now() + last_pass > deadline {
-                break;
+    let spp = job.sampling.spp;
+    let batch = job.options.batch_spp.max(1);
+    let mut done = 0u32;
+    let mut traced_seconds = 0.0f64;
+    while done < spp {
+        let count = match deadline {
+            None => batch.min(spp - done),
+            Some(_) if done == 0 => 1,
+            Some(deadline) => {
+                let left = deadline.saturating_duration_since(Instant::now());
+                pass_size(
+                    left.as_secs_f64(),
+                    traced_seconds / done as f64,
+                    batch.min(spp - done),
+                )
             }
+        };
+        if count == 0 {
+            break;
         }
+        let first = job.sample_first + done;
         let pass_start = Instant::now();
         for out in job.window.tiles(job.options.tile_size) {
             let trace = out.grown(reach, &image);
@@ -518,9 +561,10 @@ pub fn render_progressive(
             stats.samples += out.pixels() * count as u64;
             film.add(&out, &tile);
         }
-        last_pass = pass_start.elapsed();
-        stats.spp_done += count;
+        traced_seconds += pass_start.elapsed().as_secs_f64();
+        done += count;
     }
+    stats.spp_done = done;
     stats.seconds = start.elapsed().as_secs_f64();
     Ok((film, stats))
 }

@@ -423,11 +423,11 @@ impl TileRenderer for GpuRenderer<'_> {
                 }
             }
             queue.submit([encoder.finish()]);
-            if batches.len() > 1 {
+            if i + 1 < batches.len() {
                 // Keep progress truthful and every submission short.
                 self.wait()?;
+                progress(out.pixels() * count as u64);
             }
-            progress(out.pixels() * count as u64);
         }
         if let Some(e) = pollster::block_on(errors.pop()) {
             return Err(Error::Gpu(format!("the render failed: {e}")));
@@ -439,6 +439,10 @@ impl TileRenderer for GpuRenderer<'_> {
             let _ = tx.send(r);
         });
         self.wait()?;
+        // The last batch is done once the readback is.
+        if let Some(&(_, count)) = batches.last() {
+            progress(out.pixels() * count as u64);
+        }
         rx.recv()
             .map_err(|_| Error::Gpu("the GPU stopped before the readback".into()))?
             .map_err(|e| Error::Gpu(format!("reading the image back failed: {e}")))?;
