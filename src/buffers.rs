@@ -419,6 +419,17 @@ fn pack_light(l: &SceneLight) -> Light {
                 FALLOFF_NONE
             },
         },
+        // The cone is not packed yet: shading of spot lights follows the scene model.
+        SceneLight::Spot {
+            position,
+            color,
+            inverse_square,
+            ..
+        } => pack_light(&SceneLight::Point {
+            position,
+            color,
+            inverse_square,
+        }),
         SceneLight::Directional { direction, color } => Light {
             position: direction.to_array(),
             kind: LIGHT_DIRECTIONAL,

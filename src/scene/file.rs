@@ -52,6 +52,8 @@ pub struct ImageSection {
     /// Bound on the depth of the ray tree (reflection and refraction).
     #[serde(default = "default_max_depth")]
     pub max_depth: i64,
+    /// `trilinear` (mip-mapped, the default) or `bilinear`: how textures are filtered.
+    pub texture_filter: Option<String>,
 }
 
 impl Default for ImageSection {
@@ -62,6 +64,7 @@ impl Default for ImageSection {
             background: [0.0; 3],
             ambient: [0.0; 3],
             max_depth: default_max_depth(),
+            texture_filter: None,
         }
     }
 }
@@ -148,6 +151,18 @@ pub struct MaterialSection {
     pub bump_strength: Option<f32>,
     /// Texture coordinate scale.
     pub uv_scale: Option<[f32; 2]>,
+    /// Texture coordinate offset, added after scale and rotation.
+    pub uv_offset: Option<[f32; 2]>,
+    /// Texture coordinate rotation in degrees, between scale and offset.
+    pub uv_rotation: Option<f32>,
+    /// Emitted radiance, added unlit.
+    pub emission: Option<[f32; 3]>,
+    /// Tangent-space normal map (RGB image file).
+    pub normal_map: Option<String>,
+    /// Scale of the normal map's x and y.
+    pub normal_scale: Option<f32>,
+    /// `trilinear` or `bilinear`: overrides `[image] texture_filter`.
+    pub texture_filter: Option<String>,
 }
 
 /// `[meshes.NAME]`: a mesh that instances refer to.
@@ -173,6 +188,25 @@ pub enum LightSection {
         #[serde(default)]
         falloff: Option<String>,
     },
+    /// A spot light: a point light limited to a cone.
+    Spot {
+        /// Position.
+        position: [f32; 3],
+        /// Direction of the cone's axis (the way the light shines).
+        direction: [f32; 3],
+        /// Colour (intensity).
+        #[serde(default = "white")]
+        color: [f32; 3],
+        /// `none` (default) or `inverse_square`.
+        #[serde(default)]
+        falloff: Option<String>,
+        /// Half-angle in degrees of the fully lit inner cone.
+        #[serde(default)]
+        inner_angle: f32,
+        /// Half-angle in degrees of the outer cone, beyond which nothing is lit.
+        #[serde(default = "default_outer_angle")]
+        outer_angle: f32,
+    },
     /// A directional light.
     Directional {
         /// Direction the light travels.
@@ -185,6 +219,10 @@ pub enum LightSection {
 
 fn white() -> [f32; 3] {
     [1.0; 3]
+}
+
+fn default_outer_angle() -> f32 {
+    45.0
 }
 
 /// `[[objects]]`.

@@ -2,6 +2,7 @@
 //! space. See `docs/scene-format.md` for every key.
 
 pub mod file;
+pub mod mip;
 pub mod obj;
 pub mod texture;
 pub mod transform;
@@ -10,6 +11,7 @@ use crate::error::{Error, Location, Result};
 use crate::film::{FilterKind, SamplerKind, SamplingSettings};
 use file::{ObjectSection, SceneFile};
 use glam::{Mat4, Vec2, Vec3};
+pub use mip::TextureFilter;
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -37,6 +39,8 @@ pub struct ImageSettings {
     pub ambient: Vec3,
     /// Bound on the depth of the ray tree.
     pub max_depth: u32,
+    /// How textures are filtered unless a material says otherwise.
+    pub texture_filter: TextureFilter,
 }
 
 /// A pinhole camera in world space.
@@ -84,6 +88,19 @@ pub struct MaterialDesc {
     pub bump_strength: f32,
     /// Texture coordinate scale.
     pub uv_scale: Vec2,
+    /// Texture coordinate offset (the translation of KHR_texture_transform).
+    pub uv_offset: Vec2,
+    /// Texture coordinate rotation in radians: uv' = offset + R(rotation) (scale ⊗ uv),
+    /// with R = [[cos, sin], [-sin, cos]] as in KHR_texture_transform.
+    pub uv_rotation: f32,
+    /// Emitted radiance, added unlit (never shadowed, not scaled by any light).
+    pub emission: Vec3,
+    /// Tangent-space normal map file (RGB, linear, +x along u, +y along v, +z out).
+    pub normal_map: Option<PathBuf>,
+    /// Scale of the normal map's x and y components (glTF's `normalTexture.scale`).
+    pub normal_scale: f32,
+    /// Texture filter (`None`: the scene's `[image] texture_filter`).
+    pub texture_filter: Option<TextureFilter>,
 }
 
 impl Default for MaterialDesc {
@@ -100,6 +117,12 @@ impl Default for MaterialDesc {
             bump: None,
             bump_strength: 1.0,
             uv_scale: Vec2::ONE,
+            uv_offset: Vec2::ZERO,
+            uv_rotation: 0.0,
+            emission: Vec3::ZERO,
+            normal_map: None,
+            normal_scale: 1.0,
+            texture_filter: None,
         }
     }
 }
@@ -115,6 +138,8 @@ pub struct Material {
     pub texture: Option<usize>,
     /// Index into [`Scene::textures`] of the height map.
     pub bump: Option<usize>,
+    /// Index into [`Scene::textures`] of the tangent-space normal map.
+    pub normal_map: Option<usize>,
 }
 
 /// A light in world space.
@@ -128,6 +153,23 @@ pub enum Light {
         color: Vec3,
         /// Whether intensity falls off with the squared distance.
         inverse_square: bool,
+    },
+    /// A spot light: a point light whose light leaves in a cone, fully inside the inner
+    /// cone and falling off smoothly to nothing at the outer cone (KHR_lights_punctual's
+    /// smooth falloff).
+    Spot {
+        /// Position.
+        position: Vec3,
+        /// Unit direction of the cone's axis (the way the light shines).
+        direction: Vec3,
+        /// Colour.
+        color: Vec3,
+        /// Whether intensity falls off with the squared distance.
+        inverse_square: bool,
+        /// Half-angle of the inner cone from the axis, in radians (0 <= inner <= outer).
+        inner_angle: f32,
+        /// Half-angle of the outer cone from the axis, in radians (0 < outer < pi).
+        outer_angle: f32,
     },
     /// A directional light.
     Directional {
@@ -618,12 +660,18 @@ impl<'a> Resolver<'a> {
                 format!("must be from 0 to {MAX_DEPTH} (got {})", s.max_depth),
             ));
         }
+        let texture_filter = match &s.texture_filter {
+            None => TextureFilter::default(),
+            Some(name) => texture_filter(name)
+                .map_err(|m| Error::invalid(loc.clone(), "image.texture_filter", m))?,
+        };
         Ok(ImageSettings {
             width,
             height,
             background: color(s.background, "background")?,
             ambient: color(s.ambient, "ambient")?,
             max_depth: s.max_depth as u32,
+            texture_filter,
         })
     }
 
@@ -771,6 +819,9 @@ impl<'a> Resolver<'a> {
                 }
             }
         };
+        if let Some(emission) = color(self, m.emission, "emission")? {
+            d.emission = emission;
+        }
         if let Some(diffuse) = color(self, m.diffuse, "diffuse")? {
             d.diffuse = diffuse;
             d.ambient = diffuse;
@@ -862,8 +913,44 @@ impl<'a> Resolver<'a> {
             }
             d.uv_scale = Vec2::new(su, sv);
         }
+        if let Some([ou, ov]) = m.uv_offset {
+            if !(ou.is_finite() && ov.is_finite()) {
+                return Err(self.invalid(
+                    span,
+                    format!("{field}.uv_offset"),
+                    format!("must be finite (got [{ou}, {ov}])"),
+                ));
+            }
+            d.uv_offset = Vec2::new(ou, ov);
+        }
+        if let Some(r) = m.uv_rotation {
+            if !r.is_finite() {
+                return Err(self.invalid(
+                    span,
+                    format!("{field}.uv_rotation"),
+                    format!("must be finite (got {r})"),
+                ));
+            }
+            d.uv_rotation = r.to_radians();
+        }
+        if let Some(s) = m.normal_scale {
+            if !s.is_finite() {
+                return Err(self.invalid(
+                    span,
+                    format!("{field}.normal_scale"),
+                    format!("must be finite (got {s})"),
+                ));
+            }
+            d.normal_scale = s;
+        }
+        if let Some(name) = &m.texture_filter {
+            d.texture_filter = Some(texture_filter(name).map_err(|msg| {
+                self.invalid(span.clone(), format!("{field}.texture_filter"), msg)
+            })?);
+        }
         d.texture = m.texture.as_ref().map(|t| self.folder.join(t));
         d.bump = m.bump.as_ref().map(|t| self.folder.join(t));
+        d.normal_map = m.normal_map.as_ref().map(|t| self.folder.join(t));
         Ok(d)
     }
 
@@ -883,6 +970,10 @@ impl<'a> Resolver<'a> {
             Some(p) => Some(self.texture(p, false, &location, &field("bump"))?),
             None => None,
         };
+        let normal_map = match &desc.normal_map {
+            Some(p) => Some(self.texture(p, false, &location, &field("normal_map"))?),
+            None => None,
+        };
         let index = self.materials.len() as u32;
         self.material_index.insert(name.clone(), index);
         self.materials.push(Material {
@@ -890,6 +981,7 @@ impl<'a> Resolver<'a> {
             desc,
             texture,
             bump,
+            normal_map,
         });
         Ok(index)
     }
@@ -950,6 +1042,7 @@ impl<'a> Resolver<'a> {
             desc: MaterialDesc::default(),
             texture: None,
             bump: None,
+            normal_map: None,
         });
         self.default_material = Some(index);
         index
@@ -968,27 +1061,65 @@ impl<'a> Resolver<'a> {
             }
             Ok(c)
         };
+        let falloff = |this: &Self, f: &Option<String>| -> Result<bool> {
+            match f.as_deref() {
+                None | Some("none") => Ok(false),
+                Some("inverse_square") => Ok(true),
+                Some(other) => Err(this.invalid(
+                    span.clone(),
+                    field("falloff"),
+                    format!("unknown falloff `{other}` (one of none, inverse_square)"),
+                )),
+            }
+        };
         match l {
             file::LightSection::Point {
                 position,
                 color: c,
-                falloff,
+                falloff: f,
             } => {
-                let inverse_square = match falloff.as_deref() {
-                    None | Some("none") => false,
-                    Some("inverse_square") => true,
-                    Some(other) => {
-                        return Err(self.invalid(
-                            span,
-                            field("falloff"),
-                            format!("unknown falloff `{other}` (one of none, inverse_square)"),
-                        ));
-                    }
-                };
+                let inverse_square = falloff(self, f)?;
                 Ok(Light::Point {
                     position: self.vec3(span.clone(), &field("position"), *position)?,
                     color: color(self, *c)?,
                     inverse_square,
+                })
+            }
+            file::LightSection::Spot {
+                position,
+                direction,
+                color: c,
+                falloff: f,
+                inner_angle,
+                outer_angle,
+            } => {
+                let inverse_square = falloff(self, f)?;
+                let d = self.vec3(span.clone(), &field("direction"), *direction)?;
+                if d.length_squared() == 0.0 {
+                    return Err(self.invalid(span, field("direction"), "must not be zero"));
+                }
+                let (inner, outer) = (*inner_angle, *outer_angle);
+                if !(outer.is_finite() && outer > 0.0 && outer < 180.0) {
+                    return Err(self.invalid(
+                        span,
+                        field("outer_angle"),
+                        format!("must be above 0 and below 180 degrees (got {outer})"),
+                    ));
+                }
+                if !(inner.is_finite() && inner >= 0.0 && inner <= outer) {
+                    return Err(self.invalid(
+                        span,
+                        field("inner_angle"),
+                        format!("must be from 0 to outer_angle ({outer}) degrees (got {inner})"),
+                    ));
+                }
+                Ok(Light::Spot {
+                    position: self.vec3(span.clone(), &field("position"), *position)?,
+                    direction: d.normalize(),
+                    color: color(self, *c)?,
+                    inverse_square,
+                    inner_angle: inner.to_radians(),
+                    outer_angle: outer.to_radians(),
                 })
             }
             file::LightSection::Directional {
@@ -1144,6 +1275,16 @@ fn object_common(o: &ObjectSection) -> (Option<&str>, &[file::TransformStep]) {
             ..
         } => (material.as_deref(), transform),
     }
+}
+
+/// The texture filter of a scene-file name, or the message for an unknown one.
+fn texture_filter(name: &str) -> Result<TextureFilter, String> {
+    TextureFilter::from_name(name).ok_or_else(|| {
+        format!(
+            "unknown texture filter `{name}` (one of {})",
+            TextureFilter::NAMES.join(", ")
+        )
+    })
 }
 
 fn list_or_none(names: &[&str]) -> String {

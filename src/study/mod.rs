@@ -131,6 +131,7 @@ pub fn default_scene() -> Scene {
         desc,
         texture,
         bump: None,
+        normal_map: None,
     };
     let matte = |c: f32| MaterialDesc {
         ambient: Vec3::splat(c),
@@ -198,6 +199,8 @@ pub fn default_scene() -> Scene {
             background: Vec3::ZERO,
             ambient: Vec3::splat(0.25),
             max_depth: 0,
+            // The study compares samplers on the unfiltered texture (as it always has).
+            texture_filter: crate::scene::TextureFilter::Bilinear,
         },
         camera: Camera {
             position: Vec3::new(0.0, 0.0, 10.0),
