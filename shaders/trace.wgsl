@@ -27,12 +27,26 @@ var<private> primary_aov: AovSample;
 // Deep enough for the ray tree of the largest max_depth (src/scene: MAX_DEPTH = 16).
 const TASK_STACK_SIZE: u32 = 18u;
 
-// A ray of the ray tree still to be traced, with the weight of its contribution.
+// A ray of the ray tree still to be traced, with the weight of its contribution and its
+// ray cone (width at the origin, spread angle) for texture filtering.
 struct RayTask {
     origin: vec3<f32>,
     depth: u32,
     dir: vec3<f32>,
     weight: vec3<f32>,
+    cone: vec2<f32>,
+}
+
+// The cone of a secondary ray leaving a surface that a cone hit at distance t: as wide
+// as the footprint, its spread grown by a curved mirror (twice the normal's change
+// across the footprint; a concave side narrows it). Refraction keeps the spread.
+fn secondary_cone(cone: vec2<f32>, t: f32, s: Surface, reflected: bool) -> vec2<f32> {
+    let width = abs(cone.x + cone.y * t);
+    var spread = cone.y;
+    if reflected {
+        spread += select(-2.0, 2.0, s.front) * s.curvature * width;
+    }
+    return vec2<f32>(width, spread);
 }
 
 // The rays of the ray tree still to be traced; a private global rather than a local of
@@ -62,7 +76,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
     if !RAY_TREE {
         return trace_primary(primary);
     }
-    tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0));
+    tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0), vec2<f32>(0.0, params.pixel_spread));
     var count = 1u;
     var color = vec3<f32>(0.0);
     primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -78,7 +92,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
             color += task.weight * params.background;
             continue;
         }
-        let s = surface_at(ray, hit);
+        let s = surface_cone(ray, hit, task.cone);
         let mat = materials[s.material];
         if AOVS && task.depth == 0u {
             let albedo = surface_albedo(s, mat);
@@ -99,13 +113,13 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
                 // Total internal reflection: the refracted share is reflected.
                 reflect_weight += mat.transparency;
             } else {
-                tasks[count] = RayTask(offset_origin(s.position, -s.geo_normal), task.depth + 1u, normalize(refracted), task.weight * mat.transparency);
+                tasks[count] = RayTask(offset_origin(s.position, -s.geo_normal), task.depth + 1u, normalize(refracted), task.weight * mat.transparency, secondary_cone(task.cone, hit.t, s, false));
                 count += 1u;
                 secondary_rays += 1u;
             }
         }
         if reflect_weight > 0.0 {
-            tasks[count] = RayTask(offset_origin(s.position, s.geo_normal), task.depth + 1u, reflect_dir(ray.dir, s.normal), task.weight * reflect_weight);
+            tasks[count] = RayTask(offset_origin(s.position, s.geo_normal), task.depth + 1u, reflect_dir(ray.dir, s.normal), task.weight * reflect_weight, secondary_cone(task.cone, hit.t, s, true));
             count += 1u;
             secondary_rays += 1u;
         }

@@ -316,17 +316,27 @@ impl SceneBuffers {
     }
 
     fn pack_materials(&mut self, scene: &Scene) {
-        let textures = fit_textures(&scene.textures, TEXEL_BUDGET);
+        let mipped = mipped_textures(scene);
+        let textures = fit_textures(&scene.textures, &mipped, TEXEL_BUDGET);
         let mut texture_index = Vec::with_capacity(textures.len());
-        for t in &textures {
+        for (t, &mips) in textures.iter().zip(&mipped) {
             texture_index.push(self.textures.len() as u32);
             self.textures.push(TextureInfo {
                 offset: self.texels.len() as u32,
                 width: t.width,
                 height: t.height,
                 flags: if t.srgb { TEXTURE_SRGB } else { 0 },
+                levels: if mips {
+                    scene::mip::level_count(t.width, t.height)
+                } else {
+                    1
+                },
+                ..Default::default()
             });
             self.texels.extend_from_slice(&t.texels);
+            if mips {
+                self.texels.extend(scene::mip::mip_levels(t));
+            }
         }
         let tex = |i: Option<usize>| i.map_or(NO_TEXTURE, |i| texture_index[i]);
         self.materials = scene
@@ -344,7 +354,16 @@ impl SceneBuffers {
                 bump_strength: m.desc.bump_strength,
                 texture: tex(m.texture),
                 bump: tex(m.bump),
-                ..Default::default()
+                normal_map: tex(m.normal_map),
+                flags: if filter_of(scene, m) == scene::TextureFilter::Bilinear {
+                    MATERIAL_BILINEAR
+                } else {
+                    0
+                },
+                emission: m.desc.emission.to_array(),
+                normal_scale: m.desc.normal_scale,
+                uv_offset: m.desc.uv_offset.to_array(),
+                uv_rotation: [m.desc.uv_rotation.cos(), m.desc.uv_rotation.sin()],
             })
             .collect();
         if self.materials.is_empty() {
@@ -367,11 +386,49 @@ impl SceneBuffers {
 /// limit of WebGPU's defaults and of lavapipe).
 pub const TEXEL_BUDGET: usize = (128 << 20) / 4;
 
+/// A material's texture filter: its own or the scene's.
+fn filter_of(scene: &Scene, m: &scene::Material) -> scene::TextureFilter {
+    m.desc.texture_filter.unwrap_or(scene.image.texture_filter)
+}
+
+/// Which of the scene's textures get a mip chain: colour textures and normal maps of
+/// trilinear materials (bump maps are looked up in the full-size image).
+fn mipped_textures(scene: &Scene) -> Vec<bool> {
+    let mut mipped = vec![false; scene.textures.len()];
+    for m in &scene.materials {
+        if filter_of(scene, m) == scene::TextureFilter::Trilinear {
+            for t in [m.texture, m.normal_map].into_iter().flatten() {
+                mipped[t] = true;
+            }
+        }
+    }
+    mipped
+}
+
+/// Texels a texture takes in the texel buffer, with its mip chain when `mipped`.
+fn stored_texels(t: &scene::Texture, mipped: bool) -> usize {
+    if mipped {
+        scene::mip::chain_texels(t.width, t.height)
+    } else {
+        t.texels.len()
+    }
+}
+
 /// The scene's textures, with the largest halved (and a warning logged) until all fit in
-/// `budget` texels.
-fn fit_textures(textures: &[scene::Texture], budget: usize) -> Vec<scene::Texture> {
+/// `budget` texels (counting the mip chains of the `mipped` ones).
+fn fit_textures(
+    textures: &[scene::Texture],
+    mipped: &[bool],
+    budget: usize,
+) -> Vec<scene::Texture> {
     let mut out = textures.to_vec();
-    while out.iter().map(|t| t.texels.len()).sum::<usize>() > budget {
+    let total = |out: &[scene::Texture]| -> usize {
+        out.iter()
+            .zip(mipped)
+            .map(|(t, &m)| stored_texels(t, m))
+            .sum()
+    };
+    while total(&out) > budget {
         let Some(largest) = out
             .iter_mut()
             .filter(|t| t.texels.len() > 1)
@@ -418,23 +475,35 @@ fn pack_light(l: &SceneLight) -> Light {
             } else {
                 FALLOFF_NONE
             },
+            ..Default::default()
         },
-        // The cone is not packed yet: shading of spot lights follows the scene model.
         SceneLight::Spot {
             position,
+            direction,
             color,
             inverse_square,
-            ..
-        } => pack_light(&SceneLight::Point {
-            position,
-            color,
-            inverse_square,
-        }),
+            inner_angle,
+            outer_angle,
+        } => Light {
+            position: position.to_array(),
+            kind: LIGHT_SPOT,
+            color: color.to_array(),
+            falloff: if inverse_square {
+                FALLOFF_INVERSE_SQUARE
+            } else {
+                FALLOFF_NONE
+            },
+            direction: direction.to_array(),
+            cos_inner: inner_angle.cos(),
+            cos_outer: outer_angle.cos(),
+            ..Default::default()
+        },
         SceneLight::Directional { direction, color } => Light {
             position: direction.to_array(),
             kind: LIGHT_DIRECTIONAL,
             color: color.to_array(),
             falloff: FALLOFF_NONE,
+            ..Default::default()
         },
     }
 }
@@ -476,9 +545,9 @@ mod tests {
         let big = scene::Texture::from_rgba8("big".into(), 64, 32, &[200; 64 * 32 * 4], true);
         let small = scene::Texture::from_rgba8("small".into(), 8, 8, &[10; 8 * 8 * 4], true);
         // 64x32 + 8x8 = 2112 texels; halving the big one once gives 576.
-        let fitted = fit_textures(&[big.clone(), small.clone()], 600);
+        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 600);
         assert_eq!((fitted[0].width, fitted[0].height), (32, 16));
-        let fitted = fit_textures(&[big.clone(), small.clone()], 200);
+        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 200);
         assert_eq!((fitted[0].width, fitted[0].height), (16, 8));
         assert_eq!(fitted[1], small);
         assert!(
@@ -487,6 +556,9 @@ mod tests {
                 .iter()
                 .all(|&t| t == u32::from_le_bytes([200; 4]))
         );
-        assert_eq!(fit_textures(std::slice::from_ref(&big), 1 << 20)[0], big);
+        assert_eq!(
+            fit_textures(std::slice::from_ref(&big), &[true], 1 << 20)[0],
+            big
+        );
     }
 }

@@ -118,7 +118,7 @@ pub struct Features {
     pub vertex_attributes: bool,
     /// Some material has a colour texture.
     pub textures: bool,
-    /// Some material has a bump map.
+    /// Some material has a bump map or a normal map.
     pub bump: bool,
     /// Some material has a specular colour.
     pub specular: bool,
@@ -175,7 +175,9 @@ impl Features {
             analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
             textures: m.iter().any(|m| m.texture != NO_TEXTURE),
-            bump: m.iter().any(|m| m.bump != NO_TEXTURE),
+            bump: m
+                .iter()
+                .any(|m| m.bump != NO_TEXTURE || m.normal_map != NO_TEXTURE),
             specular: m.iter().any(|m| m.specular.iter().any(|&c| c > 0.0)),
             ray_tree: params.max_depth > 0
                 && m.iter()
@@ -299,7 +301,7 @@ fn params(
         table_patterns: 1,
         strata: crate::film::strata(sampling.spp),
         packed_root: buffers.packed_root,
-        pad0: 0,
+        pixel_spread: crate::scene::mip::pixel_spread(cam.fov, height),
     }
 }
 

@@ -26,12 +26,17 @@ pub const OBJECT_FLAG_CAPS: u32 = 1;
 pub const LIGHT_POINT: u32 = 0;
 /// `Light::kind`: a directional light.
 pub const LIGHT_DIRECTIONAL: u32 = 1;
+/// `Light::kind`: a spot light (a point light limited to a cone).
+pub const LIGHT_SPOT: u32 = 2;
 /// `Light::falloff`: constant intensity with distance.
 pub const FALLOFF_NONE: u32 = 0;
 /// `Light::falloff`: intensity divided by the squared distance.
 pub const FALLOFF_INVERSE_SQUARE: u32 = 1;
 /// `TextureInfo::flags`: texels are sRGB-encoded colour (decoded to linear on lookup).
 pub const TEXTURE_SRGB: u32 = 1;
+/// `Material::flags`: textures are looked up bilinearly in the full-size image only
+/// (otherwise trilinearly in the mip chain, at the ray cone's footprint).
+pub const MATERIAL_BILINEAR: u32 = 1;
 
 /// A node of a bounding volume hierarchy, 32 bytes.
 ///
@@ -181,26 +186,47 @@ pub struct Material {
     pub texture: u32,
     /// Height map, or [`NO_TEXTURE`].
     pub bump: u32,
-    /// Padding.
-    pub pad0: u32,
-    /// Padding.
-    pub pad1: u32,
+    /// Tangent-space normal map, or [`NO_TEXTURE`].
+    pub normal_map: u32,
+    /// `MATERIAL_*` bits.
+    pub flags: u32,
+    /// Emitted radiance, added unlit.
+    pub emission: [f32; 3],
+    /// Scale of the normal map's x and y.
+    pub normal_scale: f32,
+    /// Offset added to texture coordinates after scale and rotation.
+    pub uv_offset: [f32; 2],
+    /// Cosine and sine of the texture coordinates' rotation.
+    pub uv_rotation: [f32; 2],
 }
 
-/// A point or directional light.
+/// A point, directional or spot light.
 ///
 /// Must be kept in sync with `Light` in `shaders/shared/types.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Light {
-    /// Point lights: the position. Directional lights: the unit direction of travel.
+    /// Point and spot lights: the position. Directional lights: the unit direction of
+    /// travel.
     pub position: [f32; 3],
-    /// [`LIGHT_POINT`] or [`LIGHT_DIRECTIONAL`].
+    /// [`LIGHT_POINT`], [`LIGHT_DIRECTIONAL`] or [`LIGHT_SPOT`].
     pub kind: u32,
     /// Linear RGB colour (intensity).
     pub color: [f32; 3],
     /// [`FALLOFF_NONE`] or [`FALLOFF_INVERSE_SQUARE`].
     pub falloff: u32,
+    /// Spot lights: the unit direction of the cone's axis.
+    pub direction: [f32; 3],
+    /// Spot lights: cosine of the inner cone's half-angle.
+    pub cos_inner: f32,
+    /// Spot lights: cosine of the outer cone's half-angle.
+    pub cos_outer: f32,
+    /// Padding.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+    /// Padding.
+    pub pad2: u32,
 }
 
 /// Where an image lies in the texel buffer.
@@ -217,6 +243,15 @@ pub struct TextureInfo {
     pub height: u32,
     /// [`TEXTURE_SRGB`] for colour textures.
     pub flags: u32,
+    /// Mip levels (1: the full-size image only). Level k (max(1, width >> k) by
+    /// max(1, height >> k) texels) follows level k - 1 in the texel buffer.
+    pub levels: u32,
+    /// Padding.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+    /// Padding.
+    pub pad2: u32,
 }
 
 /// The scene-wide constants of a render.
@@ -275,8 +310,8 @@ pub struct Params {
     pub strata: [u32; 2],
     /// With packed nodes: the root of the one mesh's packed BVH.
     pub packed_root: u32,
-    /// Padding.
-    pub pad0: u32,
+    /// Spread angle (radians) of a camera ray's cone: the angle one pixel subtends.
+    pub pixel_spread: f32,
 }
 
 /// One dispatch's window of the image.

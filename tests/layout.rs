@@ -40,10 +40,10 @@ fn pod_structs_match_naga_layouts() {
         fields!(TriangleShading: vertex0, vertex1, vertex2, pad0),
         fields!(Vertex: normal, u, v, pad0, pad1, pad2),
         fields!(Object: world_to_object, kind, material, root, flags),
-        fields!(Material: ambient, shininess, diffuse, reflectivity, specular, transparency, uv_scale, ior, bump_strength, texture, bump, pad0, pad1),
-        fields!(Light: position, kind, color, falloff),
-        fields!(TextureInfo: offset, width, height, flags),
-        fields!(Params: camera_origin, width, camera_forward, height, camera_right, max_depth, camera_up, light_count, background, unbounded_first, ambient, unbounded_count, tlas_size, spp, sampler_kind, seed, halton_bases, filter_kind, flags, filter_radius, filter_sigma, table_points, table_patterns, strata, packed_root, pad0),
+        fields!(Material: ambient, shininess, diffuse, reflectivity, specular, transparency, uv_scale, ior, bump_strength, texture, bump, normal_map, flags, emission, normal_scale, uv_offset, uv_rotation),
+        fields!(Light: position, kind, color, falloff, direction, cos_inner, cos_outer, pad0, pad1, pad2),
+        fields!(TextureInfo: offset, width, height, flags, levels, pad0, pad1, pad2),
+        fields!(Params: camera_origin, width, camera_forward, height, camera_right, max_depth, camera_up, light_count, background, unbounded_first, ambient, unbounded_count, tlas_size, spp, sampler_kind, seed, halton_bases, filter_kind, flags, filter_radius, filter_sigma, table_points, table_patterns, strata, packed_root, pixel_spread),
         fields!(Tile: trace_origin, trace_size, out_origin, out_size, sample_first, sample_count, pad0, pad1),
         fields!(Sample: x, y, r, g, b),
         fields!(FilmPixel: r, g, b, weight),
@@ -73,7 +73,7 @@ fn bvh_nodes_are_32_bytes() {
 #[test]
 fn wgsl_constants_match_rust() {
     let source = STAGES[0].source();
-    let constants: [(&str, u32); 17] = [
+    let constants: [(&str, u32); 19] = [
         ("NO_VERTEX", NO_VERTEX),
         ("NO_MATERIAL", NO_MATERIAL),
         ("NO_TEXTURE", NO_TEXTURE),
@@ -85,6 +85,8 @@ fn wgsl_constants_match_rust() {
         ("OBJECT_FLAG_CAPS", OBJECT_FLAG_CAPS),
         ("LIGHT_POINT", LIGHT_POINT),
         ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
+        ("LIGHT_SPOT", LIGHT_SPOT),
+        ("MATERIAL_BILINEAR", MATERIAL_BILINEAR),
         ("FALLOFF_INVERSE_SQUARE", FALLOFF_INVERSE_SQUARE),
         ("TEXTURE_SRGB", TEXTURE_SRGB),
         ("PARAMS_TRANSPARENT_SHADOWS", PARAMS_TRANSPARENT_SHADOWS),

@@ -13,7 +13,7 @@ override ANALYTIC: bool = true;
 override VERTEX_ATTRIBUTES: bool = true;
 // Some material has a colour texture.
 override TEXTURES: bool = true;
-// Some material has a bump map.
+// Some material has a bump map or a normal map.
 override BUMP: bool = true;
 // Some material has a specular colour.
 override SPECULAR: bool = true;

@@ -1,5 +1,6 @@
-// Shading: the surface at a hit, textures and bump maps, and the Phong model with hard
-// shadows (the report's chapters 4 and 9.2). Twin: src/cpu/shade.rs.
+// Shading: the surface at a hit, bump and normal maps, and the Phong model with
+// emission and hard shadows (the report's chapters 4 and 9.2); texture lookups are in
+// shared/texture.wgsl. Twin: src/cpu/shade.rs.
 
 const PI: f32 = 3.14159265358979;
 // Secondary and shadow rays start this far (relative to the hit's magnitude) off the surface.
@@ -16,46 +17,17 @@ struct Surface {
     normal: vec3<f32>,
     // Geometric normal, facing the incoming ray.
     geo_normal: vec3<f32>,
+    // Texture coordinate, after the material's transform.
     uv: vec2<f32>,
     // Whether the ray arrived on the outward side (the side the geometric normal of the
     // primitive's winding or its outside points to).
     front: bool,
     material: u32,
-}
-
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let low = c / 12.92;
-    let high = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
-    return select(high, low, c <= vec3<f32>(0.04045));
-}
-
-// One texel, with repeat wrapping, decoded to linear.
-fn texel(info: TextureInfo, x: i32, y: i32) -> vec4<f32> {
-    let w = i32(info.width);
-    let h = i32(info.height);
-    let xi = ((x % w) + w) % w;
-    let yi = ((y % h) + h) % h;
-    let c = unpack4x8unorm(texels[info.offset + u32(yi * w + xi)]);
-    if (info.flags & TEXTURE_SRGB) != 0u {
-        return vec4<f32>(srgb_to_linear(c.rgb), c.a);
-    }
-    return c;
-}
-
-// Bilinear lookup at texture coordinate uv (v up: v = 1 is the image's top row).
-fn sample_texture(index: u32, uv: vec2<f32>) -> vec4<f32> {
-    let info = textures[index];
-    let x = fract(uv.x) * f32(info.width) - 0.5;
-    let y = fract(1.0 - uv.y) * f32(info.height) - 0.5;
-    let x0 = floor(x);
-    let y0 = floor(y);
-    let fx = x - x0;
-    let fy = y - y0;
-    let xi = i32(x0);
-    let yi = i32(y0);
-    let top = mix(texel(info, xi, yi), texel(info, xi + 1, yi), fx);
-    let bottom = mix(texel(info, xi, yi + 1), texel(info, xi + 1, yi + 1), fx);
-    return mix(top, bottom, fy);
+    // log2 of the ray cone's footprint in texture-coordinate units (NO_LOD: unknown).
+    lod: f32,
+    // Curvature (1 / radius) of spheres, zero elsewhere: how much a reflection spreads
+    // the ray cone.
+    curvature: f32,
 }
 
 // The canonical object-space surface of an analytic primitive at a point: its outward
@@ -99,6 +71,26 @@ fn analytic_frame(kind: u32, part: u32, p: vec3<f32>) -> AnalyticFrame {
     return f;
 }
 
+// The normal n replaced by a tangent-space normal map's at uv: x along dpdu, y along
+// dpdv (made orthogonal to n and to each other), z along n.
+fn normal_mapped(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, mat: Material, lod: f32) -> vec3<f32> {
+    let t = dpdu - n * dot(n, dpdu);
+    if dot(t, t) == 0.0 {
+        return n;
+    }
+    let tn = normalize(t);
+    let b = dpdv - n * dot(n, dpdv) - tn * dot(tn, dpdv);
+    if dot(b, b) == 0.0 {
+        return n;
+    }
+    let m = 2.0 * sample_filtered(mat.normal_map, uv, lod, mat.flags).rgb - 1.0;
+    let p = mat.normal_scale * (m.x * tn + m.y * normalize(b)) + m.z * n;
+    if dot(p, p) == 0.0 {
+        return n;
+    }
+    return normalize(p);
+}
+
 // Tilt the normal n by the height map's gradient along the tangent frame (dpdu, dpdv).
 fn bump_normal(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, mat: Material) -> vec3<f32> {
     let info = textures[mat.bump];
@@ -115,8 +107,15 @@ fn bump_normal(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, ma
     return normalize(n - mat.bump_strength * (hu * normalize(t) + hv * normalize(b)));
 }
 
-// The surface at a hit: position, facing normals, texture coordinate and material.
+// The surface at a camera ray's hit (its cone starts at the eye with the pixel's spread).
 fn surface_at(ray: Ray, hit: Hit) -> Surface {
+    return surface_cone(ray, hit, vec2<f32>(0.0, params.pixel_spread));
+}
+
+// The surface at a hit of a ray whose cone has width `cone.x` at its origin and spread
+// angle `cone.y`: position, facing normals, texture coordinate and its footprint, and
+// material.
+fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
     // Without TWO_LEVEL the only object is a mesh in world space (identity transform).
     var obj: Object;
     if TWO_LEVEL {
@@ -125,6 +124,8 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
     var s: Surface;
     s.position = ray.origin + hit.t * ray.dir;
     s.uv = vec2<f32>(0.0);
+    s.lod = NO_LOD;
+    s.curvature = 0.0;
     var n_obj: vec3<f32>;
     var ns_obj: vec3<f32>;
     var dpdu = vec3<f32>(0.0);
@@ -175,6 +176,12 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
         dpdu = f.dpdu;
         dpdv = f.dpdv;
         s.material = obj.material;
+        if obj.kind == OBJECT_SPHERE {
+            s.curvature = 1.0;
+            if TWO_LEVEL {
+                s.curvature = 1.0 / length(to_world_vector(obj, f.normal));
+            }
+        }
     }
     var ng = normalize(n_obj);
     var ns = normalize(ns_obj);
@@ -182,17 +189,22 @@ fn surface_at(ray: Ray, hit: Hit) -> Surface {
         ng = normalize(to_world_normal(obj, n_obj));
         ns = normalize(to_world_normal(obj, ns_obj));
     }
-    if BUMP {
+    if TEXTURES || BUMP {
         let mat = materials[s.material];
-        if mat.bump != NO_TEXTURE {
-            let scale = mat.uv_scale;
-            var tu = dpdu;
-            var tv = dpdv;
-            if TWO_LEVEL {
-                tu = to_world_vector(obj, dpdu);
-                tv = to_world_vector(obj, dpdv);
-            }
-            ns = bump_normal(ns, s.uv * scale, tu / scale.x, tv / scale.y, mat);
+        var tu = dpdu;
+        var tv = dpdv;
+        if TWO_LEVEL {
+            tu = to_world_vector(obj, dpdu);
+            tv = to_world_vector(obj, dpdv);
+        }
+        let tangents = uv_tangents(mat, tu, tv);
+        s.uv = uv_transform(mat, s.uv);
+        s.lod = footprint_lod(cone, hit.t, ray.dir, ng, tangents.u, tangents.v);
+        if BUMP && mat.normal_map != NO_TEXTURE {
+            ns = normal_mapped(ns, s.uv, tangents.u, tangents.v, mat, s.lod);
+        }
+        if BUMP && mat.bump != NO_TEXTURE {
+            ns = bump_normal(ns, s.uv, tangents.u, tangents.v, mat);
         }
     }
     s.front = dot(ng, ray.dir) < 0.0;
@@ -213,7 +225,20 @@ fn surface_texture(s: Surface, mat: Material) -> vec3<f32> {
     if !TEXTURES || mat.texture == NO_TEXTURE {
         return vec3<f32>(1.0);
     }
-    return sample_texture(mat.texture, s.uv * mat.uv_scale).rgb;
+    return sample_filtered(mat.texture, s.uv, s.lod, mat.flags).rgb;
+}
+
+// A spot light's share of its colour in direction `from_light` (unit, from the light):
+// all inside the inner cone, none outside the outer one, and between them
+// KHR_lights_punctual's smooth falloff (the squared linear ramp in the cosine).
+fn spot_factor(light: Light, from_light: vec3<f32>) -> f32 {
+    let cd = dot(light.direction, from_light);
+    let range = light.cos_inner - light.cos_outer;
+    if range <= 0.0 {
+        return select(0.0, 1.0, cd >= light.cos_outer);
+    }
+    let f = clamp((cd - light.cos_outer) / range, 0.0, 1.0);
+    return f * f;
 }
 
 // The diffuse colour at a surface (its albedo, for the AOV).
@@ -241,7 +266,8 @@ fn light_ray(s: Surface, origin: vec3<f32>, light: Light, live: bool) -> LightRa
     var r: LightRay;
     r.origin = origin;
     r.intensity = light.color;
-    if light.kind == LIGHT_POINT {
+    var spot = 1.0;
+    if light.kind != LIGHT_DIRECTIONAL {
         let to_light = light.position - s.position;
         r.l = normalize(to_light);
         r.dir = light.position - origin;
@@ -249,13 +275,17 @@ fn light_ray(s: Surface, origin: vec3<f32>, light: Light, live: bool) -> LightRa
         if light.falloff == FALLOFF_INVERSE_SQUARE {
             r.intensity /= dot(to_light, to_light);
         }
+        if light.kind == LIGHT_SPOT {
+            spot = spot_factor(light, -r.l);
+            r.intensity *= spot;
+        }
     } else {
         r.l = -light.position;
         r.dir = r.l;
         r.t_max = T_INF;
     }
     r.n_dot_l = dot(s.normal, r.l);
-    r.lit = live && r.n_dot_l > 0.0;
+    r.lit = live && r.n_dot_l > 0.0 && spot > 0.0;
     return r;
 }
 
@@ -275,7 +305,7 @@ fn light_term(s: Surface, dir: vec3<f32>, mat: Material, diffuse: vec3<f32>, r: 
 fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
     let tex = surface_texture(s, mat);
     let diffuse = mat.diffuse * tex;
-    var color = mat.ambient * tex * params.ambient;
+    var color = mat.emission + mat.ambient * tex * params.ambient;
     let origin = offset_origin(s.position, s.geo_normal);
     for (var i = 0u; i < params.light_count; i++) {
         let r = light_ray(s, origin, lights[i], true);
@@ -309,10 +339,10 @@ struct Shaded {
     live: bool,
 }
 
-// The ambient term of a surface, and its textured diffuse colour.
+// The emission and ambient terms of a surface, and its textured diffuse colour.
 fn local_colors(p: Shaded) -> mat2x3<f32> {
     let tex = surface_texture(p.s, p.mat);
-    return mat2x3<f32>(p.mat.ambient * tex * params.ambient, p.mat.diffuse * tex);
+    return mat2x3<f32>(p.mat.emission + p.mat.ambient * tex * params.ambient, p.mat.diffuse * tex);
 }
 
 // A light's term at a shaded surface for the shadow ray `r` that came back with `t`.

@@ -85,18 +85,36 @@ struct Material {
     // Index into `textures`, or `NO_TEXTURE`.
     texture: u32,
     bump: u32,
-    pad0: u32,
-    pad1: u32,
+    // Tangent-space normal map, or `NO_TEXTURE`.
+    normal_map: u32,
+    // `MATERIAL_*` bits.
+    flags: u32,
+    // Emitted radiance, added unlit.
+    emission: vec3<f32>,
+    normal_scale: f32,
+    // Texture coordinates: uv' = uv_offset + R * (uv_scale * uv) with
+    // R = [[cos, sin], [-sin, cos]] and uv_rotation = (cos, sin).
+    uv_offset: vec2<f32>,
+    uv_rotation: vec2<f32>,
 }
 
 // Must be kept in sync with `Light` in src/types.rs.
 struct Light {
-    // Point lights: the position. Directional lights: the direction the light travels.
+    // Point and spot lights: the position. Directional lights: the direction the light
+    // travels.
     position: vec3<f32>,
     kind: u32,
     color: vec3<f32>,
     // `FALLOFF_NONE` or `FALLOFF_INVERSE_SQUARE`.
     falloff: u32,
+    // Spot lights: the unit direction of the cone's axis and the cosines of the inner
+    // and outer cones' half-angles.
+    direction: vec3<f32>,
+    cos_inner: f32,
+    cos_outer: f32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // Must be kept in sync with `TextureInfo` in src/types.rs.
@@ -107,6 +125,12 @@ struct TextureInfo {
     height: u32,
     // `TEXTURE_SRGB` when the texels are sRGB-encoded colour.
     flags: u32,
+    // Mip levels; level k (max(1, width >> k) by max(1, height >> k) texels) follows
+    // level k - 1 in `texels`.
+    levels: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // Must be kept in sync with `Params` in src/types.rs.
@@ -145,7 +169,8 @@ struct Params {
     strata: vec2<u32>,
     // With PACKED_NODES: the root of the one mesh's packed BVH.
     packed_root: u32,
-    pad0: u32,
+    // Spread angle (radians) of a camera ray's cone: the angle one pixel subtends.
+    pixel_spread: f32,
 }
 
 // Must be kept in sync with `Tile` in src/types.rs.
@@ -221,9 +246,11 @@ const OBJECT_PLANE: u32 = 4u;
 const OBJECT_FLAG_CAPS: u32 = 1u;
 const LIGHT_POINT: u32 = 0u;
 const LIGHT_DIRECTIONAL: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
 const FALLOFF_NONE: u32 = 0u;
 const FALLOFF_INVERSE_SQUARE: u32 = 1u;
 const TEXTURE_SRGB: u32 = 1u;
+const MATERIAL_BILINEAR: u32 = 1u;
 const PACKED_LEAF: u32 = 0x80000000u;
 const PACKED_NONE: u32 = 0xffffffffu;
 // `Params::flags` bits. Must be kept in sync with the constants in src/types.rs.

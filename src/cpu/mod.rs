@@ -8,6 +8,7 @@ pub mod reconstruct;
 pub mod rng;
 pub mod sampling;
 pub mod shade;
+pub mod texture;
 pub mod trace;
 
 use crate::buffers::SceneBuffers;

@@ -1,11 +1,14 @@
-//! Shading: surfaces, textures, bump maps and the Phong model with hard shadows.
-//! Twin of `shaders/shared/shade.wgsl`.
+//! Shading: surfaces, bump and normal maps, and the Phong model with emission and hard
+//! shadows; texture lookups are in [`super::texture`]. Twin of
+//! `shaders/shared/shade.wgsl`.
 
 use super::SceneView;
 use super::camera::Ray;
 use super::intersect::*;
+use super::texture::{NO_LOD, footprint_lod, sample_filtered, uv_tangents, uv_transform};
+pub use super::texture::{sample_texture, texel};
 use crate::types::*;
-use glam::{Vec2, Vec3, Vec4};
+use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 
 /// Secondary and shadow rays start this far (relative to the hit's magnitude) off the surface.
@@ -29,64 +32,16 @@ pub struct Surface {
     pub normal: Vec3,
     /// Geometric normal, facing the incoming ray.
     pub geo_normal: Vec3,
-    /// Texture coordinate.
+    /// Texture coordinate, after the material's transform.
     pub uv: Vec2,
     /// Whether the ray arrived on the outward side.
     pub front: bool,
     /// Material index.
     pub material: u32,
-}
-
-fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-fn unpack4x8unorm(w: u32) -> Vec4 {
-    let b = w.to_le_bytes();
-    Vec4::new(b[0] as f32, b[1] as f32, b[2] as f32, b[3] as f32) / 255.0
-}
-
-/// One texel, with repeat wrapping, decoded to linear.
-pub fn texel(scene: &SceneView, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
-    let w = info.width as i32;
-    let h = info.height as i32;
-    let xi = ((x % w) + w) % w;
-    let yi = ((y % h) + h) % h;
-    let c = unpack4x8unorm(scene.texels[(info.offset + (yi * w + xi) as u32) as usize]);
-    if info.flags & TEXTURE_SRGB != 0 {
-        Vec4::new(
-            srgb_to_linear(c.x),
-            srgb_to_linear(c.y),
-            srgb_to_linear(c.z),
-            c.w,
-        )
-    } else {
-        c
-    }
-}
-
-fn fract(x: f32) -> f32 {
-    x - x.floor()
-}
-
-/// Bilinear lookup at texture coordinate uv (v up: v = 1 is the image's top row).
-pub fn sample_texture(scene: &SceneView, index: u32, uv: Vec2) -> Vec4 {
-    let info = &scene.textures[index as usize];
-    let x = fract(uv.x) * info.width as f32 - 0.5;
-    let y = fract(1.0 - uv.y) * info.height as f32 - 0.5;
-    let x0 = x.floor();
-    let y0 = y.floor();
-    let fx = x - x0;
-    let fy = y - y0;
-    let xi = x0 as i32;
-    let yi = y0 as i32;
-    let top = texel(scene, info, xi, yi).lerp(texel(scene, info, xi + 1, yi), fx);
-    let bottom = texel(scene, info, xi, yi + 1).lerp(texel(scene, info, xi + 1, yi + 1), fx);
-    top.lerp(bottom, fy)
+    /// log2 of the ray cone's footprint in texture-coordinate units ([`NO_LOD`]: unknown).
+    pub lod: f32,
+    /// Curvature (1 / radius) of spheres, zero elsewhere.
+    pub curvature: f32,
 }
 
 /// An analytic primitive's canonical surface at a point.
@@ -139,6 +94,34 @@ pub fn analytic_frame(kind: u32, part: u32, p: Vec3) -> AnalyticFrame {
     f
 }
 
+/// The normal replaced by a tangent-space normal map's at uv: x along dpdu, y along dpdv
+/// (made orthogonal to n and to each other), z along n.
+pub fn normal_mapped(
+    scene: &SceneView,
+    n: Vec3,
+    uv: Vec2,
+    dpdu: Vec3,
+    dpdv: Vec3,
+    mat: &Material,
+    lod: f32,
+) -> Vec3 {
+    let t = dpdu - n * n.dot(dpdu);
+    if t.dot(t) == 0.0 {
+        return n;
+    }
+    let tn = t.normalize();
+    let b = dpdv - n * n.dot(dpdv) - tn * tn.dot(dpdv);
+    if b.dot(b) == 0.0 {
+        return n;
+    }
+    let m = 2.0 * sample_filtered(scene, mat.normal_map, uv, lod, mat.flags).truncate() - 1.0;
+    let p = mat.normal_scale * (m.x * tn + m.y * b.normalize()) + m.z * n;
+    if p.dot(p) == 0.0 {
+        return n;
+    }
+    p.normalize()
+}
+
 /// Tilt the normal by the height map's gradient along the tangent frame.
 pub fn bump_normal(
     scene: &SceneView,
@@ -162,8 +145,15 @@ pub fn bump_normal(
     (n - mat.bump_strength * (hu * t.normalize() + hv * b.normalize())).normalize()
 }
 
-/// The surface at a hit: position, facing normals, texture coordinate and material.
+/// The surface at a camera ray's hit (its cone starts at the eye with the pixel's spread).
 pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
+    surface_cone(scene, ray, hit, Vec2::new(0.0, scene.params.pixel_spread))
+}
+
+/// The surface at a hit of a ray whose cone has width `cone.x` at its origin and spread
+/// angle `cone.y`: position, facing normals, texture coordinate and its footprint, and
+/// material.
+pub fn surface_cone(scene: &SceneView, ray: &Ray, hit: &Hit, cone: Vec2) -> Surface {
     let f = &scene.features;
     // Without two levels the only object is a mesh in world space (identity transform).
     let obj = if f.two_level {
@@ -178,6 +168,7 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
     let mut dpdu = Vec3::ZERO;
     let mut dpdv = Vec3::ZERO;
     let mut material;
+    let mut curvature = 0.0;
     if !f.analytic || hit.prim != NO_HIT {
         let tri = &scene.triangles[hit.prim as usize];
         let e1 = Vec3::from(tri.e1);
@@ -228,6 +219,12 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
         dpdu = a.dpdu;
         dpdv = a.dpdv;
         material = obj.material;
+        if obj.kind == OBJECT_SPHERE {
+            curvature = 1.0;
+            if f.two_level {
+                curvature = 1.0 / to_world_vector(&obj, a.normal).length();
+            }
+        }
     }
     let mut ng = n_obj.normalize();
     let mut ns = ns_obj.normalize();
@@ -235,16 +232,22 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
         ng = to_world_normal(&obj, n_obj).normalize();
         ns = to_world_normal(&obj, ns_obj).normalize();
     }
-    if f.bump {
+    let mut lod = NO_LOD;
+    if f.textures || f.bump {
         let mat = &scene.materials[material as usize];
-        if mat.bump != NO_TEXTURE {
-            let scale = Vec2::from(mat.uv_scale);
-            let (mut tu, mut tv) = (dpdu, dpdv);
-            if f.two_level {
-                tu = to_world_vector(&obj, dpdu);
-                tv = to_world_vector(&obj, dpdv);
-            }
-            ns = bump_normal(scene, ns, uv * scale, tu / scale.x, tv / scale.y, mat);
+        let (mut tu, mut tv) = (dpdu, dpdv);
+        if f.two_level {
+            tu = to_world_vector(&obj, dpdu);
+            tv = to_world_vector(&obj, dpdv);
+        }
+        let (tu, tv) = uv_tangents(mat, tu, tv);
+        uv = uv_transform(mat, uv);
+        lod = footprint_lod(cone, hit.t, ray.dir, ng, tu, tv);
+        if f.bump && mat.normal_map != NO_TEXTURE {
+            ns = normal_mapped(scene, ns, uv, tu, tv, mat, lod);
+        }
+        if f.bump && mat.bump != NO_TEXTURE {
+            ns = bump_normal(scene, ns, uv, tu, tv, mat);
         }
     }
     let front = ng.dot(ray.dir) < 0.0;
@@ -256,6 +259,8 @@ pub fn surface_at(scene: &SceneView, ray: &Ray, hit: &Hit) -> Surface {
         uv,
         front,
         material,
+        lod,
+        curvature,
     }
 }
 
@@ -270,7 +275,20 @@ pub fn surface_texture(scene: &SceneView, s: &Surface, mat: &Material) -> Vec3 {
     if !scene.features.textures || mat.texture == NO_TEXTURE {
         return Vec3::ONE;
     }
-    sample_texture(scene, mat.texture, s.uv * Vec2::from(mat.uv_scale)).truncate()
+    sample_filtered(scene, mat.texture, s.uv, s.lod, mat.flags).truncate()
+}
+
+/// A spot light's share of its colour in direction `from_light` (unit, from the light):
+/// all inside the inner cone, none outside the outer one, and between them
+/// KHR_lights_punctual's smooth falloff.
+pub fn spot_factor(light: &Light, from_light: Vec3) -> f32 {
+    let cd = Vec3::from(light.direction).dot(from_light);
+    let range = light.cos_inner - light.cos_outer;
+    if range <= 0.0 {
+        return if cd >= light.cos_outer { 1.0 } else { 0.0 };
+    }
+    let f = ((cd - light.cos_outer) / range).clamp(0.0, 1.0);
+    f * f
 }
 
 /// The diffuse colour at a surface (its albedo, for the AOV).
@@ -290,14 +308,15 @@ pub fn shade_local(
     let tex = surface_texture(scene, s, mat);
     let ambient = Vec3::from(mat.ambient) * tex;
     let diffuse = Vec3::from(mat.diffuse) * tex;
-    let mut color = ambient * Vec3::from(p.ambient);
+    let mut color = Vec3::from(mat.emission) + ambient * Vec3::from(p.ambient);
     let origin = offset_origin(s.position, s.geo_normal);
     for light in &scene.lights[..p.light_count as usize] {
         let l;
         let shadow_dir;
         let t_max;
         let mut intensity = Vec3::from(light.color);
-        if light.kind == LIGHT_POINT {
+        let mut spot = 1.0;
+        if light.kind != LIGHT_DIRECTIONAL {
             let to_light = Vec3::from(light.position) - s.position;
             l = to_light.normalize();
             shadow_dir = Vec3::from(light.position) - origin;
@@ -305,13 +324,17 @@ pub fn shade_local(
             if light.falloff == FALLOFF_INVERSE_SQUARE {
                 intensity /= to_light.dot(to_light);
             }
+            if light.kind == LIGHT_SPOT {
+                spot = spot_factor(light, -l);
+                intensity *= spot;
+            }
         } else {
             l = -Vec3::from(light.position);
             shadow_dir = l;
             t_max = T_INF;
         }
         let n_dot_l = s.normal.dot(l);
-        if n_dot_l <= 0.0 {
+        if n_dot_l <= 0.0 || spot <= 0.0 {
             continue;
         }
         counts.shadow += 1;

@@ -4,9 +4,11 @@ use super::SceneView;
 use super::camera::{Ray, camera_ray};
 use super::intersect::{NO_HIT, T_INF};
 use super::sampling::sample_offset;
-use super::shade::{RayCounts, Surface, offset_origin, shade_local, surface_albedo, surface_at};
+use super::shade::{
+    RayCounts, Surface, offset_origin, shade_local, surface_albedo, surface_at, surface_cone,
+};
 use crate::types::{AovSample, Material, PARAMS_AOVS, Sample, Tile};
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// Deep enough for the ray tree of the largest max_depth.
 pub const TASK_STACK_SIZE: usize = crate::scene::MAX_DEPTH as usize + 2;
@@ -18,6 +20,20 @@ struct RayTask {
     depth: u32,
     dir: Vec3,
     weight: Vec3,
+    /// The ray cone: width at the origin and spread angle.
+    cone: Vec2,
+}
+
+/// The cone of a secondary ray leaving a surface that a cone hit at distance t: as wide
+/// as the footprint, its spread grown by a curved mirror (twice the normal's change
+/// across the footprint; a concave side narrows it). Refraction keeps the spread.
+fn secondary_cone(cone: Vec2, t: f32, s: &Surface, reflected: bool) -> Vec2 {
+    let width = (cone.x + cone.y * t).abs();
+    let mut spread = cone.y;
+    if reflected {
+        spread += if s.front { 2.0 } else { -2.0 } * s.curvature * width;
+    }
+    Vec2::new(width, spread)
 }
 
 /// Snell refraction of unit `dir` at unit normal `n` with eta = n_from / n_to; zero on
@@ -53,6 +69,7 @@ pub fn trace_radiance(
         depth: 0,
         dir: primary.dir,
         weight: Vec3::ONE,
+        cone: Vec2::new(0.0, p.pixel_spread),
     };
     let mut count = 1;
     let mut color = Vec3::ZERO;
@@ -69,7 +86,7 @@ pub fn trace_radiance(
             color += task.weight * Vec3::from(p.background);
             continue;
         }
-        let s = surface_at(scene, &ray, &hit);
+        let s = surface_cone(scene, &ray, &hit, task.cone);
         let mat = &scene.materials[s.material as usize];
         if scene.features.aovs && task.depth == 0 {
             primary_aov = surface_aov(scene, &s, mat, hit.t);
@@ -93,6 +110,7 @@ pub fn trace_radiance(
                     depth: task.depth + 1,
                     dir: refracted.normalize(),
                     weight: task.weight * mat.transparency,
+                    cone: secondary_cone(task.cone, hit.t, &s, false),
                 };
                 count += 1;
                 counts.secondary += 1;
@@ -104,6 +122,7 @@ pub fn trace_radiance(
                 depth: task.depth + 1,
                 dir: reflect_dir(ray.dir, s.normal),
                 weight: task.weight * reflect_weight,
+                cone: secondary_cone(task.cone, hit.t, &s, true),
             };
             count += 1;
             counts.secondary += 1;

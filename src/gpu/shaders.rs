@@ -37,6 +37,10 @@ const ROWS: Source = (
     "shared/rows.wgsl",
     include_str!("../../shaders/shared/rows.wgsl"),
 );
+const TEXTURE: Source = (
+    "shared/texture.wgsl",
+    include_str!("../../shaders/shared/texture.wgsl"),
+);
 const SHADE: Source = (
     "shared/shade.wgsl",
     include_str!("../../shaders/shared/shade.wgsl"),
@@ -63,7 +67,7 @@ pub struct Stage {
 pub const TRACE_STAGE: Stage = Stage {
     name: "trace",
     modules: &[
-        TYPES, FEATURES, RNG, CAMERA, INTERSECT, BVH, LANES, SHADE, SAMPLING, TRACE,
+        TYPES, FEATURES, RNG, CAMERA, INTERSECT, BVH, LANES, TEXTURE, SHADE, SAMPLING, TRACE,
     ],
 };
 

@@ -23,3 +23,124 @@ impl TextureFilter {
         }
     }
 }
+
+use super::Texture;
+
+/// The spread angle (radians) of a camera ray's cone for a vertical field of view of
+/// `fov` degrees over `height` pixels: the angle one pixel subtends at the image centre
+/// (Akenine-Möller et al. 2019, "Texture Level of Detail Strategies for Real-Time Ray
+/// Tracing", eq. 20.30).
+pub fn pixel_spread(fov: f32, height: u32) -> f32 {
+    (2.0 * (fov.to_radians() * 0.5).tan() / height.max(1) as f32).atan()
+}
+
+/// The size of mip level `k` of a `width` x `height` image.
+pub fn level_size(width: u32, height: u32, k: u32) -> (u32, u32) {
+    ((width >> k).max(1), (height >> k).max(1))
+}
+
+/// How many levels a full mip chain of a `width` x `height` image has (down to 1x1).
+pub fn level_count(width: u32, height: u32) -> u32 {
+    32 - width.max(height).max(1).leading_zeros()
+}
+
+/// Texels of a full mip chain of a `width` x `height` image, every level together.
+pub fn chain_texels(width: u32, height: u32) -> usize {
+    (0..level_count(width, height))
+        .map(|k| {
+            let (w, h) = level_size(width, height, k);
+            w as usize * h as usize
+        })
+        .sum()
+}
+
+/// Linear values of the 256 sRGB-encoded bytes.
+fn srgb_table() -> [f32; 256] {
+    std::array::from_fn(|b| crate::film::srgb_to_linear(b as f32 / 255.0))
+}
+
+/// Level `k + 1` of a mip chain from level `k` (`width` x `height` texels): each texel
+/// the mean of the 2x2 block above it (clamped at odd edges), averaged in linear light
+/// for sRGB textures and re-encoded.
+fn next_level(texels: &[u32], width: u32, height: u32, srgb: bool, table: &[f32; 256]) -> Vec<u32> {
+    let (w, h) = ((width / 2).max(1), (height / 2).max(1));
+    let decode = |byte: u8, channel: usize| -> f32 {
+        if srgb && channel < 3 {
+            table[byte as usize]
+        } else {
+            byte as f32 / 255.0
+        }
+    };
+    let encode = |value: f32, channel: usize| -> u8 {
+        let v = if srgb && channel < 3 {
+            crate::film::linear_to_srgb(value)
+        } else {
+            value
+        };
+        (v.clamp(0.0, 1.0) * 255.0).round() as u8
+    };
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = [0.0f32; 4];
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                let sx = (2 * x + dx).min(width - 1);
+                let sy = (2 * y + dy).min(height - 1);
+                let t = texels[(sy * width + sx) as usize].to_le_bytes();
+                for (c, s) in sum.iter_mut().enumerate() {
+                    *s += decode(t[c], c);
+                }
+            }
+            let bytes: [u8; 4] = std::array::from_fn(|c| encode(0.25 * sum[c], c));
+            out.push(u32::from_le_bytes(bytes));
+        }
+    }
+    out
+}
+
+/// Every level of a texture's mip chain after the full-size image, concatenated
+/// (level 1 first, down to 1x1), in the texel buffer's layout.
+pub fn mip_levels(texture: &Texture) -> Vec<u32> {
+    let table = srgb_table();
+    let mut out = Vec::new();
+    let (mut w, mut h) = (texture.width, texture.height);
+    let mut level = texture.texels.clone();
+    for _ in 1..level_count(texture.width, texture.height) {
+        level = next_level(&level, w, h, texture.srgb, &table);
+        (w, h) = ((w / 2).max(1), (h / 2).max(1));
+        out.extend_from_slice(&level);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chains_go_down_to_one_texel() {
+        assert_eq!(level_count(1, 1), 1);
+        assert_eq!(level_count(256, 256), 9);
+        assert_eq!(level_count(5, 3), 3);
+        assert_eq!(level_size(5, 3, 2), (1, 1));
+        assert_eq!(chain_texels(4, 2), 8 + 2 + 1);
+        let t = Texture::from_rgba8("t".into(), 5, 3, &[7; 5 * 3 * 4], false);
+        assert_eq!(mip_levels(&t).len(), chain_texels(5, 3) - 15);
+    }
+
+    #[test]
+    fn srgb_levels_average_in_linear_light() {
+        // A black and white checker of single texels: its 1x1 level is linear 0.5 grey,
+        // sRGB byte 188, not the encoded mean 128.
+        let mut rgba = Vec::new();
+        for k in 0..4 {
+            let v = if k == 0 || k == 3 { 255 } else { 0 };
+            rgba.extend([v, v, v, 255]);
+        }
+        let srgb = Texture::from_rgba8("c".into(), 2, 2, &rgba, true);
+        let top = mip_levels(&srgb)[0].to_le_bytes();
+        assert_eq!(top, [188, 188, 188, 255]);
+        let linear = Texture::from_rgba8("c".into(), 2, 2, &rgba, false);
+        assert_eq!(mip_levels(&linear)[0].to_le_bytes(), [128, 128, 128, 255]);
+    }
+}

@@ -6,6 +6,7 @@ pub mod mip;
 pub mod obj;
 pub mod texture;
 pub mod transform;
+pub mod warnings;
 
 use crate::error::{Error, Location, Result};
 use crate::film::{FilterKind, SamplerKind, SamplingSettings};
@@ -90,8 +91,10 @@ pub struct MaterialDesc {
     pub uv_scale: Vec2,
     /// Texture coordinate offset (the translation of KHR_texture_transform).
     pub uv_offset: Vec2,
-    /// Texture coordinate rotation in radians: uv' = offset + R(rotation) (scale ⊗ uv),
-    /// with R = [[cos, sin], [-sin, cos]] as in KHR_texture_transform.
+    /// Texture coordinate rotation in radians, counter-clockwise in the (u right, v up)
+    /// plane: uv' = offset + R(rotation) (scale ⊗ uv), R = [[cos, -sin], [sin, cos]]
+    /// (KHR_texture_transform's order; glTF's v points down, so its rotation r is -r
+    /// here once v is flipped).
     pub uv_rotation: f32,
     /// Emitted radiance, added unlit (never shadowed, not scaled by any light).
     pub emission: Vec3,
@@ -606,7 +609,7 @@ impl<'a> Resolver<'a> {
             drop_degenerate(m);
         }
 
-        Ok(Scene {
+        let scene = Scene {
             path: self.path.to_path_buf(),
             image,
             camera,
@@ -617,7 +620,11 @@ impl<'a> Resolver<'a> {
             world_mesh,
             meshes,
             objects,
-        })
+        };
+        for w in warnings::lighting_warnings(&scene) {
+            log::warn!("{w}");
+        }
+        Ok(scene)
     }
 
     fn image(&self, s: &file::ImageSection) -> Result<ImageSettings> {

@@ -73,6 +73,12 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
             );
             return Ok((Vec::new(), Default::default()));
         }
+        for (key, line) in ignored_mtl_keys(&text) {
+            log::warn!(
+                "{}:{line}: MTL key `{key}` is not used by strahl (ignored)",
+                full.display()
+            );
+        }
         tobj::load_mtl_buf(&mut BufReader::new(text.as_slice()))
     })
     .map_err(|e| {
@@ -190,7 +196,32 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
     })
 }
 
-/// Map an MTL material to scene material keys: Ka, Kd, Ks, Ns, map_Kd, bump/map_Bump,
+/// The MTL keys that [`mtl_to_desc`] reads.
+const MTL_KEYS_USED: [&str; 13] = [
+    "newmtl", "Ka", "Kd", "Ks", "Ke", "Ns", "Ni", "d", "Tr", "map_Kd", "map_Bump", "map_bump",
+    "bump",
+];
+
+/// Each key of an MTL file that strahl does not use, once, with the 1-based line where
+/// it first appears (in order of appearance).
+pub fn ignored_mtl_keys(text: &[u8]) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::new();
+    for (k, raw) in text.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(raw);
+        let Some(key) = line.split_whitespace().next() else {
+            continue;
+        };
+        if key.starts_with('#') || MTL_KEYS_USED.contains(&key) {
+            continue;
+        }
+        if !out.iter().any(|(seen, _)| seen == key) {
+            out.push((key.to_string(), k + 1));
+        }
+    }
+    out
+}
+
+/// Map an MTL material to scene material keys: Ka, Kd, Ks, Ke, Ns, map_Kd, bump/map_Bump,
 /// d/Tr and Ni.
 fn mtl_to_desc(m: &tobj::Material, folder: &Path) -> MaterialDesc {
     let finite3 = |v: Option<[f32; 3]>| v.filter(|v| v.iter().all(|x| x.is_finite()));
@@ -206,6 +237,9 @@ fn mtl_to_desc(m: &tobj::Material, folder: &Path) -> MaterialDesc {
     }
     if let Some(ks) = finite3(m.specular) {
         desc.specular = Vec3::from(ks);
+    }
+    if let Some(ke) = finite3(m.emissive) {
+        desc.emission = Vec3::from(ke).max(Vec3::ZERO);
     }
     if let Some(ns) = finite(m.shininess) {
         desc.shininess = ns.max(0.0);
@@ -428,6 +462,19 @@ mod tests {
         assert_eq!(
             strip_inline_comments(b"map_Kd a#b.png\n").as_ref(),
             b"map_Kd a#b.png\n"
+        );
+    }
+
+    #[test]
+    fn ignored_mtl_keys_are_listed_once_each() {
+        let text = b"# comment\nnewmtl a\nKd 1 1 1\nKe 1 0 0\nillum 2\nmap_Ks s.png\nnewmtl b\nillum 1\nPr 0.5\n";
+        assert_eq!(
+            ignored_mtl_keys(text),
+            vec![
+                ("illum".to_string(), 5),
+                ("map_Ks".to_string(), 6),
+                ("Pr".to_string(), 9)
+            ]
         );
     }
 

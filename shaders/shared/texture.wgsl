@@ -1,0 +1,124 @@
+// Texture lookups: texels with repeat wrapping, bilinear and mip-mapped (trilinear)
+// filtering at a ray cone's footprint, and the texture coordinate transform.
+// Twin: src/cpu/texture.rs.
+
+// `Surface::lod` where the footprint is unknown (no cone or no texture coordinates):
+// the full-size image is used.
+const NO_LOD: f32 = -128.0;
+// Grazing hits count as this cosine, so that the footprint stays finite.
+const MIN_COS: f32 = 1e-4;
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    let low = c / 12.92;
+    let high = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
+    return select(high, low, c <= vec3<f32>(0.04045));
+}
+
+// One texel, with repeat wrapping, decoded to linear.
+fn texel(info: TextureInfo, x: i32, y: i32) -> vec4<f32> {
+    let w = i32(info.width);
+    let h = i32(info.height);
+    let xi = ((x % w) + w) % w;
+    let yi = ((y % h) + h) % h;
+    let c = unpack4x8unorm(texels[info.offset + u32(yi * w + xi)]);
+    if (info.flags & TEXTURE_SRGB) != 0u {
+        return vec4<f32>(srgb_to_linear(c.rgb), c.a);
+    }
+    return c;
+}
+
+// Bilinear lookup in one image at texture coordinate uv (v up: v = 1 is the top row).
+fn bilinear(info: TextureInfo, uv: vec2<f32>) -> vec4<f32> {
+    let x = fract(uv.x) * f32(info.width) - 0.5;
+    let y = fract(1.0 - uv.y) * f32(info.height) - 0.5;
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let fx = x - x0;
+    let fy = y - y0;
+    let xi = i32(x0);
+    let yi = i32(y0);
+    let top = mix(texel(info, xi, yi), texel(info, xi + 1, yi), fx);
+    let bottom = mix(texel(info, xi, yi + 1), texel(info, xi + 1, yi + 1), fx);
+    return mix(top, bottom, fy);
+}
+
+// Bilinear lookup in a texture's full-size image.
+fn sample_texture(index: u32, uv: vec2<f32>) -> vec4<f32> {
+    return bilinear(textures[index], uv);
+}
+
+// Mip level `level` of a texture (levels follow each other in `texels`).
+fn mip_level(info: TextureInfo, level: u32) -> TextureInfo {
+    var l = info;
+    for (var k = 0u; k < level; k++) {
+        l.offset += l.width * l.height;
+        l.width = max(1u, l.width >> 1u);
+        l.height = max(1u, l.height >> 1u);
+    }
+    return l;
+}
+
+// A texture lookup whose footprint is 2^lod texture-coordinate units wide: trilinear
+// between the two mip levels nearest it (the full-size image when magnified), or
+// bilinear in the full-size image for MATERIAL_BILINEAR materials and textures without
+// mip levels.
+fn sample_filtered(index: u32, uv: vec2<f32>, lod: f32, material_flags: u32) -> vec4<f32> {
+    let info = textures[index];
+    if (material_flags & MATERIAL_BILINEAR) != 0u || info.levels <= 1u {
+        return bilinear(info, uv);
+    }
+    // Level 0 has one texel per 1/sqrt(width * height) units.
+    let lambda = lod + 0.5 * log2(f32(info.width) * f32(info.height));
+    if !(lambda > 0.0) {
+        return bilinear(info, uv);
+    }
+    let last = info.levels - 1u;
+    if lambda >= f32(last) {
+        return bilinear(mip_level(info, last), uv);
+    }
+    let k = u32(lambda);
+    let lo = mip_level(info, k);
+    let hi = mip_level(lo, 1u);
+    return mix(bilinear(lo, uv), bilinear(hi, uv), lambda - f32(k));
+}
+
+// A material's transform of texture coordinates: offset + R * (scale * uv), R the
+// counter-clockwise rotation [[cos, -sin], [sin, cos]] (KHR_texture_transform's order
+// translation * rotation * scale).
+fn uv_transform(mat: Material, uv: vec2<f32>) -> vec2<f32> {
+    let s = uv * mat.uv_scale;
+    let c = mat.uv_rotation.x;
+    let r = mat.uv_rotation.y;
+    return vec2<f32>(c * s.x - r * s.y, c * s.y + r * s.x) + mat.uv_offset;
+}
+
+// The derivatives of the surface point by the transformed texture coordinates, from
+// those by the untransformed ones (dpdu, dpdv): the columns of [dpdu dpdv] L^-1 for the
+// transform's linear part L = R * S.
+struct UvTangents {
+    u: vec3<f32>,
+    v: vec3<f32>,
+}
+
+fn uv_tangents(mat: Material, dpdu: vec3<f32>, dpdv: vec3<f32>) -> UvTangents {
+    let c = mat.uv_rotation.x;
+    let r = mat.uv_rotation.y;
+    let a = c * dpdu / mat.uv_scale.x;
+    let b = c * dpdv / mat.uv_scale.y;
+    return UvTangents(a - r * dpdv / mat.uv_scale.y, b + r * dpdu / mat.uv_scale.x);
+}
+
+// log2 of the width, in texture-coordinate units, of the footprint of a ray cone
+// (`cone`: width at the ray's origin and spread angle) that hit a surface with
+// geometric normal `ng` at distance `t` along `dir`, where the point moves by `tu` and
+// `tv` per unit of the texture coordinates (Akenine-Möller et al. 2019, eq. 20.24 with
+// the texel density taken from the tangents).
+fn footprint_lod(cone: vec2<f32>, t: f32, dir: vec3<f32>, ng: vec3<f32>, tu: vec3<f32>, tv: vec3<f32>) -> f32 {
+    let width = abs(cone.x + cone.y * t);
+    let area = length(cross(tu, tv));
+    if !(width > 0.0) || !(area > 0.0) {
+        return NO_LOD;
+    }
+    let cos_theta = max(abs(dot(ng, dir)), MIN_COS);
+    return log2(width / cos_theta) - 0.5 * log2(area);
+}
