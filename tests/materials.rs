@@ -143,7 +143,7 @@ material = "glow"
         other => panic!("not a spot light: {other:?}"),
     }
     // The default filter is trilinear.
-    let s = scene(&format!("{CAMERA}")).unwrap();
+    let s = scene(CAMERA).unwrap();
     assert_eq!(s.image.texture_filter, TextureFilter::Trilinear);
 }
 

@@ -95,7 +95,7 @@ pub fn sample_filtered(
     }
     // Level 0 has one texel per 1/sqrt(width * height) units.
     let lambda = lod + 0.5 * (info.width as f32 * info.height as f32).log2();
-    if !(lambda > 0.0) {
+    if lambda.is_nan() || lambda <= 0.0 {
         return bilinear(scene, info, uv);
     }
     let last = info.levels - 1;
@@ -133,7 +133,7 @@ pub fn uv_tangents(mat: &Material, dpdu: Vec3, dpdv: Vec3) -> (Vec3, Vec3) {
 pub fn footprint_lod(cone: Vec2, t: f32, dir: Vec3, ng: Vec3, tu: Vec3, tv: Vec3) -> f32 {
     let width = (cone.x + cone.y * t).abs();
     let area = tu.cross(tv).length();
-    if !(width > 0.0) || !(area > 0.0) {
+    if width.is_nan() || width <= 0.0 || area.is_nan() || area <= 0.0 {
         return NO_LOD;
     }
     let cos_theta = ng.dot(dir).abs().max(MIN_COS);
