@@ -20,11 +20,13 @@ pub mod film;
 pub mod gpu;
 pub mod job;
 pub mod merge;
+pub mod model;
 pub mod output;
 pub mod progress;
 pub mod render;
 pub mod scene;
 pub mod study;
+pub mod thumbnails;
 pub mod types;
 
 pub use error::{Error, Result};

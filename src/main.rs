@@ -42,6 +42,12 @@ enum Command {
     /// Reproduce the report's sampling study (chapter 7): images, contact sheets, sample
     /// positions, error tables (Markdown, JSON) and a convergence plot.
     Study(StudyArgs),
+    /// Write the scene that `strahl render MODEL` renders (a camera framing the model,
+    /// three lights, a ground plane) as a scene file to edit.
+    Scene(SceneArgs),
+    /// Render thumbnails of many models (files or folders of .obj/.ply/.gltf/.glb) in one
+    /// process; failures are reported and skipped, the exit status is how many failed.
+    Thumbnails(ThumbnailArgs),
     /// Write the project's procedural assets (meshes, textures) into a folder.
     Assets {
         /// The folder (created if missing).
@@ -167,10 +173,84 @@ struct DiffArgs {
     diff_image: Option<PathBuf>,
 }
 
+/// How a bare model is set up (`render MODEL`, `scene`, `thumbnails`).
+#[derive(clap::Args, Clone)]
+struct BareArgs {
+    /// For a bare model: front, side, top, iso or three-quarter (default: the model's own
+    /// glTF camera, else three-quarter).
+    #[arg(long)]
+    view: Option<String>,
+    /// For a bare model: no ground plane.
+    #[arg(long)]
+    no_ground: bool,
+    /// For a bare model: smooth normals where the model has none.
+    #[arg(long)]
+    smooth: bool,
+}
+
+impl BareArgs {
+    fn options(&self) -> Result<strahl::model::BareOptions, strahl::Error> {
+        use strahl::model::View;
+        let view = match &self.view {
+            None => None,
+            Some(name) => Some(View::from_name(name).ok_or_else(|| {
+                arg_error(
+                    "--view",
+                    format!("unknown view `{name}` (one of {})", View::NAMES.join(", ")),
+                )
+            })?),
+        };
+        Ok(strahl::model::BareOptions {
+            view,
+            ground: !self.no_ground,
+            smooth: self.smooth,
+            width: None,
+            height: None,
+        })
+    }
+}
+
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// The model (.obj, .ply, .gltf, .glb).
+    model: PathBuf,
+    /// The scene file to write.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Image width.
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height.
+    #[arg(long)]
+    height: Option<u32>,
+    #[command(flatten)]
+    bare: BareArgs,
+}
+
+#[derive(clap::Args)]
+struct ThumbnailArgs {
+    /// Model files, or folders of them.
+    #[arg(required = true)]
+    models: Vec<PathBuf>,
+    /// The folder for the PNGs (created if missing).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Side of each square thumbnail in pixels.
+    #[arg(long, default_value_t = 256)]
+    size: u32,
+    /// Where to render.
+    #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+    backend: BackendChoice,
+    #[command(flatten)]
+    bare: BareArgs,
+}
+
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// The scene file (TOML).
+    /// The scene file (TOML), or a model (.obj, .ply, .gltf, .glb) to render bare.
     scene: PathBuf,
+    #[command(flatten)]
+    bare: BareArgs,
     /// The output image; the format follows the extension (.png, .exr, .hdr).
     #[arg(short, long)]
     output: PathBuf,
@@ -252,6 +332,8 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench_command(args),
         Command::Info => info_command(),
         Command::Study(args) => study_command(args),
+        Command::Scene(args) => scene_command(args),
+        Command::Thumbnails(args) => return thumbnails_command(args),
         Command::Assets { dir } => assets_command(&dir),
     };
     match result {
@@ -644,7 +726,16 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
     if args.batch_spp == 0 {
         return Err(arg_error("--batch-spp", "must be at least 1").into());
     }
-    let mut scene = Scene::load(&args.scene)?;
+    let mut scene = if scene::models::is_model(&args.scene) {
+        let options = strahl::model::BareOptions {
+            width: args.width,
+            height: args.height,
+            ..args.bare.options()?
+        };
+        strahl::model::bare_scene(&args.scene, &options)?
+    } else {
+        Scene::load(&args.scene)?
+    };
     let width = args.width.unwrap_or(scene.image.width);
     let height = args.height.unwrap_or(scene.image.height);
     scene::check_image_size(width, height).map_err(|m| arg_error("--width/--height", m))?;
@@ -719,4 +810,71 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
         println!("{}", summary.line(&request));
     }
     Ok(())
+}
+
+fn scene_command(args: SceneArgs) -> anyhow::Result<()> {
+    let options = strahl::model::BareOptions {
+        width: args.width,
+        height: args.height,
+        ..args.bare.options()?
+    };
+    if !scene::models::is_model(&args.model) {
+        return Err(strahl::Error::Argument {
+            flag: "MODEL".into(),
+            message: format!(
+                "{} is not a model (.obj, .ply, .gltf or .glb)",
+                args.model.display()
+            ),
+        }
+        .into());
+    }
+    let text = strahl::model::scene_file_text(&args.model, &args.output, &options)?;
+    let mut file = AtomicFile::create(&args.output)?;
+    std::io::Write::write_all(file.writer(), text.as_bytes())
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    file.commit()?;
+    println!("wrote {}", args.output.display());
+    Ok(())
+}
+
+fn thumbnails_command(args: ThumbnailArgs) -> ExitCode {
+    let run = || -> anyhow::Result<strahl::thumbnails::Report> {
+        if !(1..=4096).contains(&args.size) {
+            return Err(arg_error(
+                "--size",
+                format!("must be from 1 to 4096 (got {})", args.size),
+            )
+            .into());
+        }
+        let options = args.bare.options()?;
+        let models = strahl::thumbnails::expand(&args.models)?;
+        let gpu = job::BackendChoice::from(args.backend).open_gpu()?;
+        let backend = match &gpu {
+            Some(ctx) => render::Backend::Gpu(ctx),
+            None => render::Backend::Cpu(Traversal::Bvh),
+        };
+        let mut on_done = |model: &std::path::Path, r: Result<&std::path::Path, &str>| match r {
+            Ok(out) => println!("{} -> {}", model.display(), out.display()),
+            Err(e) => eprintln!("error: {e} (skipped)"),
+        };
+        Ok(strahl::thumbnails::render_all(
+            &models,
+            &args.output,
+            args.size,
+            &options,
+            backend,
+            &mut on_done,
+        )?)
+    };
+    match run() {
+        Ok(report) => {
+            println!("{}", report.line(&args.output));
+            // The exit status counts the failures (at most 100; 101 and up stay free).
+            ExitCode::from(report.failed.len().min(100) as u8)
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(101)
+        }
+    }
 }

@@ -14,8 +14,8 @@ pub struct SceneFile {
     /// `[image]`.
     #[serde(default)]
     pub image: ImageSection,
-    /// `[camera]`.
-    pub camera: Spanned<CameraSection>,
+    /// `[camera]` (optional when a `type = "gltf"` object brings a camera).
+    pub camera: Option<Spanned<CameraSection>>,
     /// `[sampling]`.
     #[serde(default)]
     pub sampling: SamplingSection,
@@ -154,8 +154,13 @@ pub struct MaterialSection {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshSection {
-    /// The OBJ file.
+    /// The mesh file (OBJ, PLY, glTF, GLB).
     pub file: String,
+    /// Compute smooth normals where the file has none.
+    #[serde(default)]
+    pub smooth: bool,
+    /// With `smooth`: faces meeting at more than this angle (degrees) stay creased.
+    pub smooth_angle: Option<f32>,
 }
 
 /// `[[lights]]`.
@@ -258,12 +263,34 @@ pub enum ObjectSection {
         #[serde(default)]
         transform: Vec<TransformStep>,
     },
-    /// A triangle mesh from an OBJ file.
+    /// A triangle mesh from an OBJ, PLY, glTF or GLB file.
     Mesh {
-        /// The OBJ file.
+        /// The mesh file.
         file: String,
+        /// Compute smooth normals where the file has none.
+        #[serde(default)]
+        smooth: bool,
+        /// With `smooth`: faces meeting at more than this angle (degrees) stay creased.
+        smooth_angle: Option<f32>,
         /// Material name (overrides the OBJ's own materials).
         material: Option<String>,
+        /// Placement.
+        #[serde(default)]
+        transform: Vec<TransformStep>,
+    },
+    /// A whole glTF scene: its meshes, materials, cameras and lights.
+    Gltf {
+        /// The `.gltf` or `.glb` file.
+        file: String,
+        /// The glTF camera to use (by name) instead of the scene's `[camera]`.
+        camera: Option<String>,
+        /// Material name (overrides the file's materials).
+        material: Option<String>,
+        /// Compute smooth normals where the file has none.
+        #[serde(default)]
+        smooth: bool,
+        /// With `smooth`: faces meeting at more than this angle (degrees) stay creased.
+        smooth_angle: Option<f32>,
         /// Placement.
         #[serde(default)]
         transform: Vec<TransformStep>,

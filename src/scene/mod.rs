@@ -2,7 +2,12 @@
 //! space. See `docs/scene-format.md` for every key.
 
 pub mod file;
+pub mod gltf;
+pub mod gltf_material;
+pub mod models;
 pub mod obj;
+pub mod ply;
+pub mod smooth;
 pub mod texture;
 pub mod transform;
 
@@ -347,6 +352,7 @@ struct Resolver<'a> {
     textures: Vec<Texture>,
     texture_index: HashMap<(PathBuf, bool), usize>,
     obj_cache: HashMap<PathBuf, (Mesh, Vec<u32>)>,
+    model_extras: HashMap<PathBuf, (Vec<gltf::GltfCamera>, Vec<Light>)>,
 }
 
 impl<'a> Resolver<'a> {
@@ -361,6 +367,7 @@ impl<'a> Resolver<'a> {
             textures: Vec::new(),
             texture_index: HashMap::new(),
             obj_cache: HashMap::new(),
+            model_extras: HashMap::new(),
         }
     }
 
@@ -387,7 +394,10 @@ impl<'a> Resolver<'a> {
     fn resolve(mut self, file: SceneFile) -> Result<Scene> {
         let whole = 0..0;
         let image = self.image(&file.image)?;
-        let camera = self.camera(file.camera.span(), file.camera.get_ref())?;
+        let mut camera = match &file.camera {
+            Some(c) => Some(self.camera(c.span(), c.get_ref())?),
+            None => None,
+        };
         let sampling = self.sampling(&file.sampling)?;
 
         for (name, m) in &file.materials {
@@ -403,8 +413,16 @@ impl<'a> Resolver<'a> {
         let mut meshes = Vec::new();
         let mut mesh_index = HashMap::new();
         for (name, m) in &file.meshes {
-            let obj_path = self.folder.join(&m.get_ref().file);
-            let (mesh, _) = self.load_obj(&obj_path, m.span(), &format!("meshes.{name}.file"))?;
+            let section = m.get_ref();
+            let obj_path = self.folder.join(&section.file);
+            let (mesh, _) = self.load_model(&obj_path, m.span(), &format!("meshes.{name}.file"))?;
+            let mesh = self.smoothed(
+                mesh,
+                section.smooth,
+                section.smooth_angle,
+                m.span(),
+                &format!("meshes.{name}"),
+            )?;
             mesh_index.insert(name.clone(), meshes.len());
             meshes.push(mesh);
         }
@@ -528,9 +546,49 @@ impl<'a> Resolver<'a> {
                     };
                     world_mesh.append_transformed(&tri, &object_to_world);
                 }
-                ObjectSection::Mesh { file: obj, .. } => {
+                ObjectSection::Mesh {
+                    file: obj,
+                    smooth,
+                    smooth_angle,
+                    ..
+                }
+                | ObjectSection::Gltf {
+                    file: obj,
+                    smooth,
+                    smooth_angle,
+                    ..
+                } => {
                     let obj_path = self.folder.join(obj);
-                    let (mut mesh, _) = self.load_obj(&obj_path, span.clone(), &field("file"))?;
+                    let (mesh, _) = self.load_model(&obj_path, span.clone(), &field("file"))?;
+                    let mut mesh = self.smoothed(
+                        mesh,
+                        *smooth,
+                        *smooth_angle,
+                        span.clone(),
+                        &format!("objects[{i}]"),
+                    )?;
+                    if let ObjectSection::Gltf { camera: wanted, .. } = o.get_ref() {
+                        let (cameras, glights) = self.model_extras(&obj_path);
+                        lights.extend(
+                            glights
+                                .iter()
+                                .map(|l| models::place_light(l, &object_to_world)),
+                        );
+                        let picked = models::pick_camera(&cameras, wanted.as_deref())
+                            .map_err(|m| self.invalid(span.clone(), field("camera"), m))?
+                            .and_then(|c| models::place_camera(&c, &object_to_world));
+                        match (&camera, wanted, picked) {
+                            (Some(_), Some(_), Some(_)) if file.camera.is_some() => {
+                                return Err(self.invalid(
+                                    span,
+                                    field("camera"),
+                                    "names a glTF camera, but the scene has a [camera] too",
+                                ));
+                            }
+                            (None, _, Some(c)) | (Some(_), Some(_), Some(c)) => camera = Some(c),
+                            _ => {}
+                        }
+                    }
                     if let Some(m) = material {
                         mesh.materials.iter_mut().for_each(|x| *x = m);
                     }
@@ -558,6 +616,7 @@ impl<'a> Resolver<'a> {
             }
         }
         let _ = whole;
+        let camera = camera.ok_or_else(|| models::no_camera(self.path))?;
         // Degenerate triangles can never be hit; drop them so they cost nothing.
         drop_degenerate(&mut world_mesh);
         for m in &mut meshes {
@@ -1061,49 +1120,6 @@ impl<'a> Resolver<'a> {
         }
         Ok(x)
     }
-
-    /// Load an OBJ once per path; its MTL materials join the scene as `file.obj:name`.
-    fn load_obj(
-        &mut self,
-        path: &Path,
-        span: Range<usize>,
-        field: &str,
-    ) -> Result<(Mesh, Vec<u32>)> {
-        if let Some(cached) = self.obj_cache.get(path) {
-            return Ok(cached.clone());
-        }
-        if !path.exists() {
-            return Err(self.invalid(span, field, format!("{} does not exist", path.display())));
-        }
-        let obj = obj::load(path)?;
-        let file_name = path
-            .file_name()
-            .map(|f| f.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let mut mtl_index = Vec::with_capacity(obj.materials.len());
-        for m in &obj.materials {
-            let name = format!("{file_name}:{}", m.name);
-            let index = match self.material_index.get(&name) {
-                Some(&i) => i,
-                None => self.add_material(name, m.desc.clone(), span.clone())?,
-            };
-            mtl_index.push(index);
-        }
-        let default = if obj.triangle_materials.iter().any(Option::is_none) {
-            self.default_material()
-        } else {
-            0
-        };
-        let mut mesh = obj.mesh;
-        mesh.materials = obj
-            .triangle_materials
-            .iter()
-            .map(|m| m.map_or(default, |i| mtl_index[i]))
-            .collect();
-        self.obj_cache
-            .insert(path.to_path_buf(), (mesh.clone(), mtl_index.clone()));
-        Ok((mesh, mtl_index))
-    }
 }
 
 fn object_common(o: &ObjectSection) -> (Option<&str>, &[file::TransformStep]) {
@@ -1139,6 +1155,11 @@ fn object_common(o: &ObjectSection) -> (Option<&str>, &[file::TransformStep]) {
             ..
         }
         | ObjectSection::Instance {
+            material,
+            transform,
+            ..
+        }
+        | ObjectSection::Gltf {
             material,
             transform,
             ..

@@ -1,0 +1,226 @@
+//! glTF materials, images, cameras and lights mapped onto strahl's scene model (the
+//! mapping is documented in `docs/scene-format.md`, "glTF").
+
+use super::gltf::{GltfCamera, error, read_uri};
+use super::obj::MtlMaterial;
+use super::texture::MAX_TEXTURE_SIDE;
+use super::{Camera, Light, MaterialDesc, Texture};
+use crate::error::Result;
+use glam::{Mat4, Vec3};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The images that materials use, decoded once each (an image used as colour and as
+/// data is decoded twice, once per encoding).
+pub struct Images<'a> {
+    path: &'a Path,
+    folder: &'a Path,
+    doc: &'a gltf::Document,
+    buffers: &'a [Vec<u8>],
+    decoded: HashMap<(usize, bool), PathBuf>,
+    textures: Vec<(PathBuf, Texture)>,
+}
+
+impl<'a> Images<'a> {
+    /// No image decoded yet.
+    pub fn new(
+        path: &'a Path,
+        folder: &'a Path,
+        doc: &'a gltf::Document,
+        buffers: &'a [Vec<u8>],
+    ) -> Self {
+        Self {
+            path,
+            folder,
+            doc,
+            buffers,
+            decoded: HashMap::new(),
+            textures: Vec::new(),
+        }
+    }
+
+    /// The decoded images, under their names (`file.glb#images[3]`, `#srgb` for colour).
+    pub fn into_textures(self) -> Vec<(PathBuf, Texture)> {
+        self.textures
+    }
+
+    /// The name under which texture `info`'s image is decoded (`srgb` for colour).
+    fn image(&mut self, texture: &gltf::Texture, srgb: bool) -> Result<PathBuf> {
+        let image = texture.source();
+        let i = image.index();
+        if let Some(p) = self.decoded.get(&(i, srgb)) {
+            return Ok(p.clone());
+        }
+        let what = format!("images[{i}]");
+        let bytes = match image.source() {
+            gltf::image::Source::View { view, .. } => {
+                let data = &self.buffers[view.buffer().index()];
+                let range = view.offset()..view.offset().saturating_add(view.length());
+                data.get(range).map(<[u8]>::to_vec).ok_or_else(|| {
+                    error(
+                        self.path,
+                        format!(
+                            "{what}: bufferViews[{}] lies outside its buffer",
+                            view.index()
+                        ),
+                    )
+                })?
+            }
+            gltf::image::Source::Uri { uri, .. } => read_uri(uri, self.folder, self.path)
+                .map_err(|m| error(self.path, format!("{what}: {m}")))?,
+        };
+        let decoded = image::load_from_memory(&bytes)
+            .map_err(|e| error(self.path, format!("{what} is not a readable image: {e}")))?;
+        let mut rgba = decoded.to_rgba8();
+        if rgba.width() == 0 || rgba.height() == 0 {
+            return Err(error(self.path, format!("{what} has no pixels")));
+        }
+        if rgba.width() > MAX_TEXTURE_SIDE || rgba.height() > MAX_TEXTURE_SIDE {
+            let scale = MAX_TEXTURE_SIDE as f64 / rgba.width().max(rgba.height()) as f64;
+            let w = ((rgba.width() as f64 * scale) as u32).max(1);
+            let h = ((rgba.height() as f64 * scale) as u32).max(1);
+            log::warn!(
+                "{}: {what}: {}x{} texture downscaled to {w}x{h}",
+                self.path.display(),
+                rgba.width(),
+                rgba.height()
+            );
+            rgba = image::imageops::resize(&rgba, w, h, image::imageops::FilterType::Triangle);
+        }
+        let name = PathBuf::from(format!(
+            "{}#{what}{}",
+            self.path.display(),
+            if srgb { "" } else { "#linear" }
+        ));
+        let texture = Texture::from_rgba8(
+            name.clone(),
+            rgba.width(),
+            rgba.height(),
+            rgba.as_raw(),
+            srgb,
+        );
+        let _ = self.doc;
+        self.textures.push((name.clone(), texture));
+        self.decoded.insert((i, srgb), name.clone());
+        Ok(name)
+    }
+}
+
+/// Map a glTF material onto strahl's (see the mapping in `docs/scene-format.md`).
+pub fn material(m: &gltf::Material, images: &mut Images) -> Result<MtlMaterial> {
+    let pbr = m.pbr_metallic_roughness();
+    let [r, g, b, _alpha] = pbr.base_color_factor();
+    let base = Vec3::new(r, g, b).max(Vec3::ZERO);
+    let metallic = pbr.metallic_factor().clamp(0.0, 1.0);
+    let roughness = pbr.roughness_factor().clamp(0.0, 1.0);
+    let mut d = MaterialDesc::default();
+    d.diffuse = base * (1.0 - metallic);
+    d.ambient = d.diffuse;
+    // Phong from metallic/roughness: the lobe width of alpha = roughness^2 as a Blinn
+    // exponent 2/alpha^2 - 2, a quarter of that for Phong's R.V, and the peak of a
+    // normalized lobe ((n + 8) / 8) times the reflectance at normal incidence.
+    let alpha = (roughness * roughness).max(1e-3);
+    let blinn = (2.0 / (alpha * alpha) - 2.0).clamp(0.0, 4096.0);
+    d.shininess = (blinn / 4.0).clamp(1.0, 1024.0);
+    let f0 = Vec3::splat(0.04).lerp(base, metallic);
+    d.specular = (f0 * (blinn + 8.0) / 8.0).min(Vec3::ONE);
+    d.reflect = metallic * (1.0 - roughness) * (1.0 - roughness);
+    let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
+    d.transparency = (transmission.clamp(0.0, 1.0) * (1.0 - metallic)).min(1.0 - d.reflect);
+    if let Some(ior) = m.ior().filter(|i| i.is_finite() && *i > 0.0) {
+        d.ior = ior;
+    }
+    if let Some(info) = pbr.base_color_texture() {
+        if info.tex_coord() != 0 {
+            log::warn!(
+                "{}: materials[{}]: texture coordinate sets other than 0 are not supported; set 0 is used",
+                images.path.display(),
+                m.index().unwrap_or(0)
+            );
+        }
+        d.texture = Some(images.image(&info.texture(), true)?);
+        if let Some(t) = info.texture_transform() {
+            // strahl's texture transform is a scale; offset and rotation need the UV
+            // transform of the scene model.
+            let [su, sv] = t.scale();
+            if su.is_finite() && sv.is_finite() && su != 0.0 && sv != 0.0 {
+                d.uv_scale = glam::Vec2::new(su, sv);
+            }
+        }
+    }
+    let name = m
+        .name()
+        .map(str::to_string)
+        .unwrap_or_else(|| format!("materials[{}]", m.index().unwrap_or(0)));
+    Ok(MtlMaterial { name, desc: d })
+}
+
+/// A perspective camera at a node's world matrix (orthographic cameras are skipped with
+/// a warning by the caller's absence of a result).
+pub fn camera(c: &gltf::Camera, world: &Mat4) -> Option<GltfCamera> {
+    let gltf::camera::Projection::Perspective(p) = c.projection() else {
+        return None;
+    };
+    let position = world.transform_point3(Vec3::ZERO);
+    let forward = world.transform_vector3(-Vec3::Z);
+    let up = world.transform_vector3(Vec3::Y);
+    let fov = p.yfov().to_degrees();
+    if !(position.is_finite() && forward.length_squared() > 0.0 && fov > 0.0 && fov < 180.0) {
+        return None;
+    }
+    let forward = forward.normalize();
+    let right = forward.cross(up);
+    if right.length_squared() < 1e-12 {
+        return None;
+    }
+    let up = right.normalize().cross(forward);
+    Some(GltfCamera {
+        name: c
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("cameras[{}]", c.index())),
+        camera: Camera {
+            position,
+            forward,
+            up,
+            fov,
+        },
+        aspect: p.aspect_ratio().filter(|a| a.is_finite() && *a > 0.0),
+    })
+}
+
+/// A `KHR_lights_punctual` light at a node's world matrix: the colour times the
+/// intensity; point lights fall off with the squared distance, as glTF's do.
+pub fn light(l: &gltf::khr_lights_punctual::Light, world: &Mat4, path: &Path) -> Option<Light> {
+    use gltf::khr_lights_punctual::Kind;
+    let color = Vec3::from(l.color()) * l.intensity();
+    if !color.is_finite() || color.min_element() < 0.0 {
+        log::warn!(
+            "{}: lights[{}]: colour times intensity is not a non-negative number; skipped",
+            path.display(),
+            l.index()
+        );
+        return None;
+    }
+    let position = world.transform_point3(Vec3::ZERO);
+    let direction = world.transform_vector3(-Vec3::Z).normalize_or_zero();
+    match l.kind() {
+        Kind::Point => Some(Light::Point {
+            position,
+            color,
+            inverse_square: true,
+        }),
+        Kind::Directional if direction != Vec3::ZERO => {
+            Some(Light::Directional { direction, color })
+        }
+        Kind::Directional => None,
+        Kind::Spot { .. } => {
+            log::warn!(
+                "{}: lights[{}]: spot lights are not supported yet; skipped",
+                path.display(),
+                l.index()
+            );
+            None
+        }
+    }
+}
