@@ -106,6 +106,30 @@ impl<'a> Images<'a> {
     }
 }
 
+impl Images<'_> {
+    /// The mean linear colour of a decoded image.
+    fn mean(&self, name: &Path) -> Vec3 {
+        let Some((_, t)) = self.textures.iter().find(|(n, _)| n == name) else {
+            return Vec3::ONE;
+        };
+        let decode = |c: u8| {
+            let x = c as f32 / 255.0;
+            if !t.srgb {
+                x
+            } else if x <= 0.04045 {
+                x / 12.92
+            } else {
+                ((x + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let sum = t.texels.iter().fold(Vec3::ZERO, |s, &p| {
+            let [r, g, b, _] = p.to_le_bytes();
+            s + Vec3::new(decode(r), decode(g), decode(b))
+        });
+        sum / t.texels.len().max(1) as f32
+    }
+}
+
 /// Map a glTF material onto strahl's (see the mapping in `docs/scene-format.md`).
 pub fn material(m: &gltf::Material, images: &mut Images) -> Result<MtlMaterial> {
     let pbr = m.pbr_metallic_roughness();
@@ -140,12 +164,23 @@ pub fn material(m: &gltf::Material, images: &mut Images) -> Result<MtlMaterial> 
         }
         d.texture = Some(images.image(&info.texture(), true)?);
         if let Some(t) = info.texture_transform() {
-            // strahl's texture transform is a scale; offset and rotation need the UV
-            // transform of the scene model.
-            let [su, sv] = t.scale();
-            if su.is_finite() && sv.is_finite() && su != 0.0 && sv != 0.0 {
-                d.uv_scale = glam::Vec2::new(su, sv);
-            }
+            uv_transform(&mut d, &t);
+        }
+    }
+    if let Some(normal) = m.normal_texture() {
+        d.normal_map = Some(images.image(&normal.texture(), false)?);
+        let scale = normal.scale();
+        if scale.is_finite() {
+            d.normal_scale = scale;
+        }
+    }
+    let emissive = Vec3::from(m.emissive_factor());
+    if emissive.is_finite() && emissive.max_element() > 0.0 {
+        d.emission = emissive.max(Vec3::ZERO);
+        if let Some(info) = m.emissive_texture() {
+            // strahl's emission is one colour: the factor times the texture's mean.
+            let name = images.image(&info.texture(), true)?;
+            d.emission *= images.mean(&name);
         }
     }
     let name = m
@@ -153,6 +188,22 @@ pub fn material(m: &gltf::Material, images: &mut Images) -> Result<MtlMaterial> 
         .map(str::to_string)
         .unwrap_or_else(|| format!("materials[{}]", m.index().unwrap_or(0)));
     Ok(MtlMaterial { name, desc: d })
+}
+
+/// A KHR_texture_transform (in glTF's texture space, v down) as strahl's uv_offset,
+/// uv_rotation and uv_scale (v up: strahl's v is 1 − glTF's v, set at load). With
+/// F(u, v) = (u, 1 − v), strahl's transform is F ∘ (T + R(r)·S) ∘ F, which is
+/// `(T.x + sin r·s.y, 1 − T.y − cos r·s.y) + R(−r)·S`.
+pub fn uv_transform(d: &mut MaterialDesc, t: &gltf::texture::TextureTransform) {
+    let [tx, ty] = t.offset();
+    let r = t.rotation();
+    let [sx, sy] = t.scale();
+    if ![tx, ty, r, sx, sy].iter().all(|x| x.is_finite()) || sx == 0.0 || sy == 0.0 {
+        return;
+    }
+    d.uv_scale = glam::Vec2::new(sx, sy);
+    d.uv_rotation = -r;
+    d.uv_offset = glam::Vec2::new(tx + r.sin() * sy, 1.0 - ty - r.cos() * sy);
 }
 
 /// A perspective camera at a node's world matrix (orthographic cameras are skipped with
@@ -214,13 +265,20 @@ pub fn light(l: &gltf::khr_lights_punctual::Light, world: &Mat4, path: &Path) ->
             Some(Light::Directional { direction, color })
         }
         Kind::Directional => None,
-        Kind::Spot { .. } => {
-            log::warn!(
-                "{}: lights[{}]: spot lights are not supported yet; skipped",
-                path.display(),
-                l.index()
-            );
-            None
+        Kind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } if direction != Vec3::ZERO => {
+            let outer = outer_cone_angle.clamp(1e-4, std::f32::consts::FRAC_PI_2);
+            Some(Light::Spot {
+                position,
+                direction,
+                color,
+                inverse_square: true,
+                inner_angle: inner_cone_angle.clamp(0.0, outer),
+                outer_angle: outer,
+            })
         }
+        Kind::Spot { .. } => None,
     }
 }

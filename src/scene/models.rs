@@ -91,6 +91,23 @@ pub fn place_light(l: &Light, m: &Mat4) -> Light {
             color,
             inverse_square,
         },
+        Light::Spot {
+            position,
+            direction,
+            color,
+            inverse_square,
+            inner_angle,
+            outer_angle,
+        } => Light::Spot {
+            position: transform::point(m, position),
+            direction: transform::vector(m, direction)
+                .try_normalize()
+                .unwrap_or(direction),
+            color,
+            inverse_square,
+            inner_angle,
+            outer_angle,
+        },
         Light::Directional { direction, color } => Light::Directional {
             direction: transform::vector(m, direction)
                 .try_normalize()
