@@ -151,6 +151,9 @@ fn a_node_hierarchy_with_a_mirroring_transform() {
     }
 }
 
+/// cos 45° = sin 45°, for quarter-turn quaternions.
+const H: f32 = std::f32::consts::FRAC_1_SQRT_2;
+
 /// A glTF with the pyramid, two cameras and one light of each type.
 fn camera_and_lights(dir: &Path) -> std::path::PathBuf {
     let mut g = pyramid().gltf(Some(5125), false);
@@ -161,13 +164,16 @@ fn camera_and_lights(dir: &Path) -> std::path::PathBuf {
     // Looking down -z from +z: at (0, 0.7, 4).
     g.node(json!({"camera": c0, "translation": [0.0, 0.7, 4.0]}), true);
     // Turned 90 degrees about y: looks down -x from +x.
-    g.node(json!({"camera": c1, "translation": [6.0, 0.7, 0.0], "rotation": [0.0, 0.7071068, 0.0, 0.7071068]}), true);
+    g.node(
+        json!({"camera": c1, "translation": [6.0, 0.7, 0.0], "rotation": [0.0, H, 0.0, H]}),
+        true,
+    );
     let point = g.light(json!({"type": "point", "color": [1.0, 0.5, 0.25], "intensity": 4.0}));
     let sun = g.light(json!({"type": "directional", "intensity": 0.5}));
     let spot = g.light(json!({"type": "spot", "intensity": 2.0, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}}));
     g.node(json!({"translation": [1.0, 3.0, 2.0], "extensions": {"KHR_lights_punctual": {"light": point}}}), true);
     // Rotated -90 degrees about x: shines down (-y).
-    let down = [-0.7071068, 0.0, 0.0, 0.7071068];
+    let down = [-H, 0.0, 0.0, H];
     g.node(
         json!({"rotation": down, "extensions": {"KHR_lights_punctual": {"light": sun}}}),
         true,

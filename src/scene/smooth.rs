@@ -60,13 +60,12 @@ pub fn smooth_normals(mesh: &mut Mesh, crease_degrees: Option<f32>) {
     // New vertices where one vertex gets different normals at different corners.
     let mut split: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
     let mut assigned: Vec<Option<[u32; 3]>> = vec![None; mesh.positions.len()];
-    for t in 0..tri_count {
-        for k in 0..3 {
+    for (t, normals) in corner_normal.iter().enumerate() {
+        for (k, &n) in normals.iter().enumerate() {
             let v = mesh.triangles[t][k] as usize;
             if mesh.normals.get(v).is_some_and(|n| *n != Vec3::ZERO) {
                 continue;
             }
-            let n = corner_normal[t][k];
             let key = n.to_array().map(f32::to_bits);
             match assigned[v] {
                 None => {

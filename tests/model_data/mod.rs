@@ -364,27 +364,26 @@ impl TestMesh {
     /// unrolled), on one root node.
     pub fn gltf(&self, component: Option<u32>, interleaved: bool) -> Gltf {
         let mut g = Gltf::new();
-        let (pos, nrm, uv, idx): (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[f32; 2]>, Vec<u32>) =
-            match component {
-                Some(_) => (
-                    self.positions.clone(),
-                    self.normals.clone(),
-                    self.uvs.clone(),
-                    self.triangles.iter().flatten().copied().collect(),
-                ),
-                None => {
-                    let corners: Vec<u32> = self.triangles.iter().flatten().copied().collect();
-                    (
-                        corners
-                            .iter()
-                            .map(|&i| self.positions[i as usize])
-                            .collect(),
-                        corners.iter().map(|&i| self.normals[i as usize]).collect(),
-                        corners.iter().map(|&i| self.uvs[i as usize]).collect(),
-                        Vec::new(),
-                    )
-                }
-            };
+        let (pos, nrm, uv, idx): Unrolled = match component {
+            Some(_) => (
+                self.positions.clone(),
+                self.normals.clone(),
+                self.uvs.clone(),
+                self.triangles.iter().flatten().copied().collect(),
+            ),
+            None => {
+                let corners: Vec<u32> = self.triangles.iter().flatten().copied().collect();
+                (
+                    corners
+                        .iter()
+                        .map(|&i| self.positions[i as usize])
+                        .collect(),
+                    corners.iter().map(|&i| self.normals[i as usize]).collect(),
+                    corners.iter().map(|&i| self.uvs[i as usize]).collect(),
+                    Vec::new(),
+                )
+            }
+        };
         let uv_gltf: Vec<[f32; 2]> = uv.iter().map(|t| [t[0], 1.0 - t[1]]).collect();
         let attributes = if interleaved {
             let mut bytes = Vec::new();
@@ -413,6 +412,9 @@ impl TestMesh {
         g
     }
 }
+
+/// Positions, normals, UVs and indices.
+type Unrolled = (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[f32; 2]>, Vec<u32>);
 
 fn bounds(p: &[[f32; 3]]) -> ([f32; 3], [f32; 3]) {
     let mut lo = [f32::MAX; 3];
