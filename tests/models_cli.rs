@@ -119,6 +119,20 @@ fn malformed_gltf_glb_and_ply_fail_with_one_clear_line() {
     ))
     .unwrap();
 
+    // A node that is its own child, and an accessor of a billion zeros.
+    let mut g = mesh.gltf(Some(5123), false);
+    g.root["nodes"][0]["children"] = json!([0]);
+    g.write(&dir, "cycle", Storage::DataUri);
+    fails_clearly(&dir, "cycle.gltf", "node");
+    let mut g = mesh.gltf(Some(5123), false);
+    let huge =
+        g.push_accessor(json!({"componentType": 5126, "count": 1_000_000_000u64, "type": "VEC3"}));
+    g.root["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(huge);
+    g.write(&dir, "zeros", Storage::DataUri);
+    fails_clearly(&dir, "zeros.gltf", "accessors[4]");
+    std::fs::write(dir.join("huge.ply"), "ply\nformat ascii 1.0\nelement vertex 200000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n").unwrap();
+    fails_clearly(&dir, "huge.ply", "ends before");
+
     // PLY: truncated binary, an index out of range, a word that is no number, no header end.
     let ply = mesh.ply("binary_little_endian");
     std::fs::write(dir.join("short.ply"), &ply[..ply.len() - 5]).unwrap();

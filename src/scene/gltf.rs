@@ -23,6 +23,10 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 
 /// Deepest node hierarchy accepted (a deeper one is taken as a cycle).
 const MAX_NODE_DEPTH: usize = 256;
+/// Most node visits (nodes reached along several paths count each time).
+const MAX_NODE_VISITS: usize = 1 << 20;
+/// Most elements of an accessor without a buffer view (all zeros).
+const MAX_ZERO_ELEMENTS: usize = 1 << 24;
 
 /// A camera of the glTF scene, placed in the file's space.
 #[derive(Clone, Debug, PartialEq)]
@@ -127,6 +131,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<GltfFile> {
         cameras: Vec::new(),
         lights: Vec::new(),
         warned_modes: false,
+        visits: 0,
     };
     let scene = doc
         .default_scene()
@@ -245,6 +250,7 @@ struct Loader<'a> {
     cameras: Vec<GltfCamera>,
     lights: Vec<Light>,
     warned_modes: bool,
+    visits: usize,
 }
 
 impl Loader<'_> {
@@ -256,6 +262,13 @@ impl Loader<'_> {
                     "nodes[{}]: the node hierarchy is deeper than {MAX_NODE_DEPTH} (a cycle?)",
                     node.index()
                 ),
+            ));
+        }
+        self.visits += 1;
+        if self.visits > MAX_NODE_VISITS {
+            return Err(error(
+                self.path,
+                format!("the node hierarchy reaches more than {MAX_NODE_VISITS} nodes"),
             ));
         }
         let local = Mat4::from_cols_array_2d(&node.transform().matrix());
@@ -554,6 +567,12 @@ fn read_accessor<T: Copy>(
 ) -> Result<Vec<T>, String> {
     let Some(l) = layout(buffers, acc, components)? else {
         // No buffer view: every element is zero.
+        if acc.count() > MAX_ZERO_ELEMENTS {
+            return Err(format!(
+                "{} elements without a buffer view (at most {MAX_ZERO_ELEMENTS})",
+                acc.count()
+            ));
+        }
         return Ok(vec![zero; acc.count()]);
     };
     let size = acc.data_type().size();

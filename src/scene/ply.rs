@@ -281,7 +281,12 @@ impl Body<'_> {
     /// Check that the rest holds at least `count` records of `min` bytes (binary only),
     /// before anything is allocated for them.
     fn room(&self, e: &Element, min: usize) -> Result<()> {
-        if self.encoding != Encoding::Ascii && (self.bytes.len() - self.at) / min.max(1) < e.count {
+        // ASCII: each value takes a character and a separator at least.
+        let (min, rest) = match self.encoding {
+            Encoding::Ascii => (2 * e.properties.len(), self.bytes.len() - self.at + 1),
+            _ => (min, self.bytes.len() - self.at),
+        };
+        if rest / min.max(1) < e.count {
             return Err(self.fail(format!(
                 "the file ends before its {} {} elements",
                 e.count, e.name

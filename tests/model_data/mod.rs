@@ -84,6 +84,11 @@ impl Gltf {
         )
     }
 
+    /// An accessor as given.
+    pub fn push_accessor(&mut self, a: Value) -> usize {
+        self.push("accessors", a)
+    }
+
     /// A float accessor over its own view.
     pub fn floats(&mut self, values: &[f32], kind: &str) -> usize {
         let n = match kind {
