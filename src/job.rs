@@ -82,21 +82,30 @@ pub struct Summary {
     pub stats: RenderStats,
     /// Samples per pixel done.
     pub spp: u32,
-    /// Wall time from the start of the request, including setup and writing.
+    /// Wall time from the start of the request, including setup and writing (and the
+    /// scene's loading, where the caller adds `load_seconds`).
     pub wall_seconds: f64,
+    /// Seconds spent reading and checking the scene (set by the caller that loaded it).
+    pub load_seconds: f64,
+    /// Seconds spent building the BVHs and flat buffers.
+    pub build_seconds: f64,
 }
 
 impl Summary {
-    /// The one summary line: resolution, spp, device, wall time, Mrays/s.
+    /// The one summary line: resolution, spp, device, wall time (and its load, build and
+    /// render parts), Mrays/s.
     pub fn line(&self, request: &RenderRequest) -> String {
         let w = request.window;
         format!(
-            "{}x{}, {} spp, {}, {:.2} s, {:.1} Mrays/s -> {}",
+            "{}x{}, {} spp, {}, {:.2} s (load {:.2} s, build {:.2} s, render {:.2} s), {:.1} Mrays/s -> {}",
             w.width,
             w.height,
             self.spp,
             self.device,
             self.wall_seconds,
+            self.load_seconds,
+            self.build_seconds,
+            self.stats.seconds,
             self.stats.mrays_per_second(),
             request.output.display()
         )
@@ -110,7 +119,9 @@ pub fn run(request: &RenderRequest) -> Result<Summary> {
     let start = Instant::now();
     // Fail on an unwritable output (and bad combinations) before any work.
     let writer = ImageWriter::create(&spec(request))?;
+    let build_start = Instant::now();
     let buffers = SceneBuffers::build(&request.scene, &request.accel)?;
+    let build_seconds = build_start.elapsed().as_secs_f64();
     let scene = &request.scene;
     let frame = render::frame_with_aovs(
         scene,
@@ -145,6 +156,7 @@ pub fn run(request: &RenderRequest) -> Result<Summary> {
     writer.finish()?;
     Ok(Summary {
         wall_seconds: start.elapsed().as_secs_f64(),
+        build_seconds,
         ..summary
     })
 }
@@ -206,6 +218,8 @@ fn render_with(
             stats,
             spp,
             wall_seconds: 0.0,
+            load_seconds: 0.0,
+            build_seconds: 0.0,
         },
         writer,
     ))

@@ -644,7 +644,9 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
     if args.batch_spp == 0 {
         return Err(arg_error("--batch-spp", "must be at least 1").into());
     }
+    let load_start = std::time::Instant::now();
     let mut scene = Scene::load(&args.scene)?;
+    let load_seconds = load_start.elapsed().as_secs_f64();
     let width = args.width.unwrap_or(scene.image.width);
     let height = args.height.unwrap_or(scene.image.height);
     scene::check_image_size(width, height).map_err(|m| arg_error("--width/--height", m))?;
@@ -714,7 +716,9 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
             progress
         },
     };
-    let summary = job::run(&request)?;
+    let mut summary = job::run(&request)?;
+    summary.load_seconds = load_seconds;
+    summary.wall_seconds += load_seconds;
     if !args.quiet {
         println!("{}", summary.line(&request));
     }

@@ -1,15 +1,19 @@
 //! Scenes: the TOML scene file, its meshes and textures, checked and resolved into world
 //! space. See `docs/scene-format.md` for every key.
 
+mod chunks;
 pub mod file;
 pub mod obj;
+pub mod spans;
 pub mod texture;
 pub mod transform;
 
 use crate::error::{Error, Location, Result};
 use crate::film::{FilterKind, SamplerKind, SamplingSettings};
+use chunks::Parsed;
 use file::{ObjectSection, SceneFile};
 use glam::{Mat4, Vec2, Vec3};
+use spans::LineIndex;
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -259,26 +263,18 @@ impl Scene {
     /// Check and resolve a scene from TOML text; `path` names it in messages, and
     /// relative file paths resolve against its folder.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self> {
-        let file: SceneFile = toml::from_str(text).map_err(|e| {
-            let (mut line, mut column) = e
-                .span()
-                .map(|s| line_column(text, s.start))
-                .unwrap_or((0, 0));
-            // Errors about a key inside a table carry the table's span: find the key.
-            if let (Some(span), Some(key)) = (e.span(), e.message().split('`').nth(1)) {
-                if let Some(l) = key_line(text, span, key) {
-                    (line, column) = (l, 0);
+        let file = match chunks::parse(text) {
+            Parsed::File(file) => *file,
+            Parsed::ObjectError(base, e) => return Err(toml_error(text, path, base, &e)),
+            Parsed::Whole => toml::from_str(text).map_err(|e| {
+                // An error inside the n-th `[[objects]]` table carries the span of the
+                // first: parsed alone, the failing table gives its own.
+                match chunks::object_error(text) {
+                    Some((base, e)) => toml_error(text, path, base, &e),
+                    None => toml_error(text, path, 0, &e),
                 }
-            }
-            Error::Parse {
-                location: Location {
-                    path: path.to_path_buf(),
-                    line: (line > 0).then_some(line),
-                    column: (column > 0).then_some(column),
-                },
-                message: e.message().trim().to_string(),
-            }
-        })?;
+            })?,
+        };
         Resolver::new(text, path).resolve(file)
     }
 
@@ -296,20 +292,34 @@ impl Scene {
     }
 }
 
-/// 1-based line and column of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before
-        .rfind('\n')
-        .map_or(before.len(), |i| before.len() - i - 1)
-        + 1;
-    (line, column)
+/// A TOML error located in `text`, its spans counted from byte `base` (the start of the
+/// part that was parsed).
+fn toml_error(text: &str, path: &Path, base: usize, e: &toml::de::Error) -> Error {
+    let lines = LineIndex::new(text);
+    let span = e.span().map(|s| s.start + base..s.end + base);
+    let (mut line, mut column) = span
+        .clone()
+        .map(|s| lines.line_column(s.start))
+        .unwrap_or((0, 0));
+    // Errors about a key inside a table carry the table's span: find the key.
+    if let (Some(span), Some(key)) = (span, e.message().split('`').nth(1)) {
+        if let Some(l) = key_line(text, &lines, span, key) {
+            (line, column) = (l, 0);
+        }
+    }
+    Error::Parse {
+        location: Location {
+            path: path.to_path_buf(),
+            line: (line > 0).then_some(line),
+            column: (column > 0).then_some(column),
+        },
+        message: e.message().trim().to_string(),
+    }
 }
 
 /// The 1-based line of `key = ...` in the table whose header starts at byte `span.start`
 /// (up to the next table header).
-fn key_line(text: &str, span: Range<usize>, key: &str) -> Option<usize> {
+fn key_line(text: &str, lines: &LineIndex, span: Range<usize>, key: &str) -> Option<usize> {
     let start = span.start.min(text.len());
     let mut offset = start;
     for (k, line) in text[start..].split_inclusive('\n').enumerate() {
@@ -320,7 +330,7 @@ fn key_line(text: &str, span: Range<usize>, key: &str) -> Option<usize> {
         }
         if let Some(rest) = trimmed.strip_prefix(key) {
             if rest.trim_start().starts_with('=') {
-                return Some(line_column(text, offset).0);
+                return Some(lines.line(offset));
             }
         }
         offset += line.len();
@@ -339,6 +349,7 @@ fn is_continuation(line: &str) -> bool {
 /// Turns a parsed [`SceneFile`] into a [`Scene`], checking every value.
 struct Resolver<'a> {
     text: &'a str,
+    lines: LineIndex,
     path: &'a Path,
     folder: PathBuf,
     materials: Vec<Material>,
@@ -353,6 +364,7 @@ impl<'a> Resolver<'a> {
     fn new(text: &'a str, path: &'a Path) -> Self {
         Self {
             text,
+            lines: LineIndex::new(text),
             path,
             folder: path.parent().map(Path::to_path_buf).unwrap_or_default(),
             materials: Vec::new(),
@@ -365,7 +377,7 @@ impl<'a> Resolver<'a> {
     }
 
     fn at(&self, span: Range<usize>) -> Location {
-        Location::line(self.path, line_column(self.text, span.start).0)
+        Location::line(self.path, self.lines.line(span.start))
     }
 
     /// An error about `field` (a key path such as `objects[2].radius`), located at the
@@ -379,8 +391,8 @@ impl<'a> Resolver<'a> {
         let field = field.into();
         let key = field.rsplit('.').next().unwrap_or(&field);
         let key = key.split('[').next().unwrap_or(key);
-        let line = key_line(self.text, span.clone(), key)
-            .unwrap_or_else(|| line_column(self.text, span.start).0);
+        let line = key_line(self.text, &self.lines, span.clone(), key)
+            .unwrap_or_else(|| self.lines.line(span.start));
         Error::invalid(Location::line(self.path, line), field, msg)
     }
 
@@ -416,7 +428,7 @@ impl<'a> Resolver<'a> {
         let mut objects = Vec::new();
         for (i, o) in file.objects.iter().enumerate() {
             let span = o.span();
-            let line = line_column(self.text, span.start).0;
+            let line = self.lines.line(span.start);
             let field = |k: &str| format!("objects[{i}].{k}");
             let (material, steps) = object_common(o.get_ref());
             let object_to_world = self.transform(span.clone(), &field("transform"), steps)?;
