@@ -3,7 +3,9 @@
 
 mod chunks;
 pub mod file;
+pub mod limits;
 pub mod obj;
+mod obj_lines;
 pub mod spans;
 pub mod texture;
 pub mod transform;
@@ -256,7 +258,8 @@ pub struct Scene {
 impl Scene {
     /// Read and check a scene file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
+        let text =
+            limits::read_text(path, limits::Input::Scene).map_err(|e| Error::read(path, e))?;
         Self::from_toml(&text, path)
     }
 
@@ -1075,6 +1078,32 @@ impl<'a> Resolver<'a> {
     }
 
     /// Load an OBJ once per path; its MTL materials join the scene as `file.obj:name`.
+    /// An error in a file the scene refers to, naming the scene line and field that
+    /// asked for the file.
+    fn asked_for_by(&self, e: Error, span: Range<usize>, field: &str) -> Error {
+        let by = format!("(asked for by {}, {field})", self.at(span));
+        match e {
+            Error::Read { path, error } => Error::Parse {
+                location: Location::file(path),
+                message: format!("cannot read: {error} {by}"),
+            },
+            Error::Parse { location, message } => Error::Parse {
+                location,
+                message: format!("{message} {by}"),
+            },
+            Error::Invalid {
+                location,
+                field: f,
+                message,
+            } => Error::Invalid {
+                location,
+                field: f,
+                message: format!("{message} {by}"),
+            },
+            e => e,
+        }
+    }
+
     fn load_obj(
         &mut self,
         path: &Path,
@@ -1087,7 +1116,7 @@ impl<'a> Resolver<'a> {
         if !path.exists() {
             return Err(self.invalid(span, field, format!("{} does not exist", path.display())));
         }
-        let obj = obj::load(path)?;
+        let obj = obj::load(path).map_err(|e| self.asked_for_by(e, span.clone(), field))?;
         let file_name = path
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())

@@ -1,5 +1,7 @@
 //! OBJ meshes and their MTL materials, read with tobj and checked before use.
 
+use super::limits::{self, Input};
+use super::obj_lines::{self, ObjLines, Source};
 use super::{MaterialDesc, Mesh};
 use crate::error::{Error, Location, Result};
 use glam::{Vec2, Vec3};
@@ -36,13 +38,17 @@ pub struct ObjFile {
 /// is logged); faces with out-of-range indices, non-finite coordinates and other
 /// malformed records are refused with the file and line.
 pub fn load(path: &Path) -> Result<ObjFile> {
-    let text = std::fs::read(path).map_err(|e| Error::read(path, e))?;
-    parse(&text, path)
+    read(Source::File(path), path)
 }
 
 /// Read OBJ text that came from `path` (which names it in messages; MTL files resolve
 /// against its folder).
 pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
+    read(Source::Bytes(text), path)
+}
+
+/// Read an OBJ file from a source, as a stream of lines.
+fn read(source: Source<'_>, path: &Path) -> Result<ObjFile> {
     let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let options = tobj::LoadOptions {
         single_index: true,
@@ -50,11 +56,10 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let uncommented = strip_inline_comments(text);
-    let mut reader = BufReader::new(uncommented.as_ref());
-    let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
+    let mut reader = ObjLines::open(source).map_err(|e| Error::read(path, e))?;
+    let loaded = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
         let full = folder.join(mtl_path);
-        let text = match std::fs::read(&full) {
+        let text = match limits::read(&full, Input::Mtl) {
             Ok(t) => t,
             Err(e) => {
                 log::warn!(
@@ -74,9 +79,19 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
             return Ok((Vec::new(), Default::default()));
         }
         tobj::load_mtl_buf(&mut BufReader::new(text.as_slice()))
-    })
-    .map_err(|e| {
-        let line = locate_error(text, &e);
+    });
+    if let Some((line, message)) = reader.error.take() {
+        return Err(Error::Parse {
+            location: Location {
+                path: path.to_path_buf(),
+                line,
+                column: None,
+            },
+            message,
+        });
+    }
+    let (models, materials) = loaded.map_err(|e| {
+        let line = locate_error(source, &e);
         Error::Parse {
             location: Location {
                 path: path.to_path_buf(),
@@ -97,7 +112,7 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
         }
     };
 
-    if let Some((count, line)) = short_faces(text) {
+    if let Some((count, line)) = reader.short_faces {
         log::warn!(
             "{}:{line}: {count} face(s) with fewer than three corners skipped",
             path.display()
@@ -127,7 +142,7 @@ pub fn parse(text: &[u8], path: &Path) -> Result<ObjFile> {
                 return Err(Error::Parse {
                     location: Location {
                         path: path.to_path_buf(),
-                        line: nth_record_line(text, "v", base as usize + k),
+                        line: nth_record_line(source, "v", base as usize + k),
                         column: None,
                     },
                     message: format!(
@@ -288,37 +303,26 @@ fn check_mtl(text: &[u8]) -> Result<(), (usize, String)> {
     Ok(())
 }
 
-/// How many `f` records have fewer than three corners, and the line of the first.
-fn short_faces(text: &[u8]) -> Option<(usize, usize)> {
-    let mut found = None;
-    for (k, raw) in text.split(|&b| b == b'\n').enumerate() {
-        let line = String::from_utf8_lossy(raw);
-        let mut words = line.split_whitespace();
-        if words.next() == Some("f") && words.count() < 3 {
-            let (count, first) = found.unwrap_or((0, k + 1));
-            found = Some((count + 1, first));
-        }
-    }
-    found
-}
-
 /// The 1-based line of the `n`-th (0-based) record starting with `keyword`.
-fn nth_record_line(text: &[u8], keyword: &str, n: usize) -> Option<usize> {
+fn nth_record_line(source: Source<'_>, keyword: &str, n: usize) -> Option<usize> {
     let mut seen = 0;
-    for (line_no, line) in text.split(|&b| b == b'\n').enumerate() {
+    let mut found = None;
+    obj_lines::scan(source, |line_no, line| {
         let line = String::from_utf8_lossy(line);
         if line.split_whitespace().next() == Some(keyword) {
             if seen == n {
-                return Some(line_no + 1);
+                found = Some(line_no);
+                return true;
             }
             seen += 1;
         }
-    }
-    None
+        false
+    });
+    found
 }
 
 /// Find the line that tobj's error is about, by re-reading the records of that kind.
-fn locate_error(text: &[u8], error: &tobj::LoadError) -> Option<usize> {
+fn locate_error(source: Source<'_>, error: &tobj::LoadError) -> Option<usize> {
     use tobj::LoadError as E;
     let keywords: &[&str] = match error {
         E::PositionParseError | E::ScalingByZeroError | E::ColorParseError => &["v"],
@@ -335,10 +339,13 @@ fn locate_error(text: &[u8], error: &tobj::LoadError) -> Option<usize> {
         _ => return None,
     };
     let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
-    for (line_no, raw) in text.split(|&b| b == b'\n').enumerate() {
+    let mut found = None;
+    obj_lines::scan(source, |line_no, raw| {
         let line = String::from_utf8_lossy(raw);
         let mut words = line.split_whitespace();
-        let Some(first) = words.next() else { continue };
+        let Some(first) = words.next() else {
+            return false;
+        };
         let rest: Vec<&str> = words.collect();
         let bad = match first {
             "v" => {
@@ -358,10 +365,11 @@ fn locate_error(text: &[u8], error: &tobj::LoadError) -> Option<usize> {
             _ => false,
         };
         if bad {
-            return Some(line_no + 1);
+            found = Some(line_no);
         }
-    }
-    None
+        bad
+    });
+    found
 }
 
 fn parses_floats(words: &[&str], min: usize, max: usize) -> bool {
@@ -435,12 +443,12 @@ mod tests {
     fn faces_are_located() {
         let text = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n";
         assert_eq!(
-            locate_error(text, &tobj::LoadError::FaceVertexOutOfBounds),
+            locate_error(Source::Bytes(text), &tobj::LoadError::FaceVertexOutOfBounds),
             Some(5)
         );
         let text = b"v 0 0 0\nv 1 x 0\n";
         assert_eq!(
-            locate_error(text, &tobj::LoadError::PositionParseError),
+            locate_error(Source::Bytes(text), &tobj::LoadError::PositionParseError),
             Some(2)
         );
     }

@@ -28,11 +28,12 @@ impl Texture {
     /// Images with a side over [`MAX_TEXTURE_SIDE`] are downscaled to fit (a warning is
     /// logged), so no texture exceeds what every GPU binding can hold.
     pub fn load(path: &Path, srgb: bool, referenced_from: &Location) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| Error::Invalid {
-            location: referenced_from.clone(),
-            field: "texture".into(),
-            message: format!("cannot read {}: {e}", path.display()),
-        })?;
+        let bytes =
+            super::limits::read(path, super::limits::Input::Image).map_err(|e| Error::Invalid {
+                location: referenced_from.clone(),
+                field: "texture".into(),
+                message: format!("cannot read {}: {e}", path.display()),
+            })?;
         let image = image::load_from_memory(&bytes).map_err(|e| Error::Invalid {
             location: referenced_from.clone(),
             field: "texture".into(),
