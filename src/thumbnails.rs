@@ -144,6 +144,7 @@ fn thumbnail(
         window: Window::full(size, size),
         film: false,
         aovs: Default::default(),
+        identity: None,
     })?;
     writer.push_film(&film)?;
     writer.finish()

@@ -132,7 +132,7 @@ impl Resolver<'_> {
         if !path.exists() {
             return Err(self.invalid(span, field, format!("{} does not exist", path.display())));
         }
-        let file = load_model_file(path)?;
+        let file = load_model_file(path).map_err(|e| self.asked_for_by(e, span.clone(), field))?;
         for (name, texture) in file.textures {
             if !self
                 .texture_index
