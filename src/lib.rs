@@ -26,5 +26,6 @@ pub mod render;
 pub mod scene;
 pub mod study;
 pub mod types;
+pub mod view;
 
 pub use error::{Error, Result};

@@ -42,6 +42,9 @@ enum Command {
     /// Reproduce the report's sampling study (chapter 7): images, contact sheets, sample
     /// positions, error tables (Markdown, JSON) and a convergence plot.
     Study(StudyArgs),
+    /// Open a window that refines the scene progressively; the mouse and keys move the
+    /// camera (`C` prints it as a [camera] block), saves reload the scene.
+    View(Box<strahl::view::ViewArgs>),
     /// Write the project's procedural assets (meshes, textures) into a folder.
     Assets {
         /// The folder (created if missing).
@@ -253,6 +256,7 @@ fn main() -> ExitCode {
         Command::Info => info_command(),
         Command::Study(args) => study_command(args),
         Command::Assets { dir } => assets_command(&dir),
+        Command::View(args) => strahl::view::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

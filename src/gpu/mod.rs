@@ -143,6 +143,15 @@ impl GpuContext {
                 found.ok_or_else(|| Error::Gpu(format!("no GPU adapter found ({last_error})")))?
             }
         };
+        Self::from_adapter(adapter, shader_dir)
+    }
+
+    /// Open the device of an adapter found elsewhere (the viewer's, compatible with its
+    /// window), with the adapter's own limits.
+    pub fn from_adapter(
+        adapter: wgpu::Adapter,
+        shader_dir: Option<shaders::ShaderDir>,
+    ) -> Result<Self> {
         let info = adapter.get_info();
         let subgroups = adapter.features() & wgpu::Features::SUBGROUP;
         let packets = !subgroups.is_empty()
