@@ -373,12 +373,19 @@ fn real_mouse_and_keys_orbit_and_print_the_camera() {
         }
         text
     };
-    xdo(&["mousemove", "--window", &window, "20", "20"]);
+    // Without a window manager the keyboard goes to the focused window; the window
+    // sits at the screen's top left, so screen and window coordinates agree.
+    xdo(&["windowfocus", "--sync", &window]);
+    let pause = || std::thread::sleep(Duration::from_millis(200));
+    xdo(&["mousemove", "20", "20"]);
+    pause();
     xdo(&["key", "c"]);
     let before = block(&lines.1);
     xdo(&["mousedown", "1"]);
+    pause();
     for step in 1..=4 {
-        xdo(&["mousemove", "--window", &window, &(20 + 4 * step).to_string(), "20"]);
+        xdo(&["mousemove", &(20 + 4 * step).to_string(), "20"]);
+        pause();
     }
     xdo(&["mouseup", "1"]);
     xdo(&["key", "c"]);

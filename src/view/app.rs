@@ -85,8 +85,8 @@ fn spp_target(args: &ViewArgs, scene: &Scene) -> u32 {
 
 /// The viewer's camera for a scene: orbiting the file's look-at point about its up.
 fn view_camera(path: &std::path::Path, scene: &Scene) -> ViewCamera {
-    let distance = watch::look_at_distance(path).unwrap_or(1.0);
-    ViewCamera::from_scene(&scene.camera, distance)
+    let (distance, up) = watch::file_camera(path).unwrap_or((1.0, None));
+    ViewCamera::from_scene(&scene.camera, distance, up)
 }
 
 impl App {
@@ -139,6 +139,8 @@ impl App {
             el.create_window(attributes)
                 .context("cannot open a window")?,
         );
+        // Keys reach the window even without a window manager (Xvfb).
+        window.focus_window();
         let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
             el.owned_display_handle(),
         ));

@@ -35,8 +35,9 @@ pub struct ViewCamera {
 }
 
 impl ViewCamera {
-    /// The scene's camera, looking at the point `distance` ahead of it.
-    pub fn from_scene(camera: &Camera, distance: f32) -> Self {
+    /// The scene's camera, looking at the point `distance` ahead of it and orbiting
+    /// about `up` (the scene file's, not parallel to the view; default: the camera's).
+    pub fn from_scene(camera: &Camera, distance: f32, up: Option<Vec3>) -> Self {
         let distance = if distance.is_finite() && distance > 0.0 {
             distance
         } else {
@@ -45,7 +46,9 @@ impl ViewCamera {
         Self {
             position: camera.position,
             target: camera.position + camera.forward * distance,
-            up: camera.up.normalize(),
+            up: up
+                .filter(|u| u.cross(camera.forward).length_squared() > 1e-6)
+                .map_or(camera.up, Vec3::normalize),
             fov: camera.fov,
             start_distance: distance,
         }
@@ -163,6 +166,7 @@ mod tests {
                 fov: 40.0,
             },
             5.0,
+            None,
         )
     }
 

@@ -87,12 +87,15 @@ impl Watcher {
     }
 }
 
-/// The distance from the camera to its `look_at` point as the scene file gives them
-/// (the resolved camera keeps only the direction); `None` when the file does not parse.
-pub fn look_at_distance(scene_path: &Path) -> Option<f32> {
+/// The distance from the camera to its `look_at` point and its `up` direction as the
+/// scene file gives them (the resolved camera keeps only an orthonormal frame); the up
+/// direction only where no `transform` moves the camera. `None` when the file does not
+/// parse.
+pub fn file_camera(scene_path: &Path) -> Option<(f32, Option<glam::Vec3>)> {
     let text = std::fs::read_to_string(scene_path).ok()?;
     let file = toml::from_str::<crate::scene::file::SceneFile>(&text).ok()?;
     let c = file.camera.get_ref();
     let d = glam::Vec3::from(c.look_at) - glam::Vec3::from(c.position);
-    Some(d.length())
+    let up = c.transform.is_empty().then(|| glam::Vec3::from(c.up).normalize_or_zero());
+    Some((d.length(), up.filter(|u| *u != glam::Vec3::ZERO)))
 }
