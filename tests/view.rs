@@ -199,7 +199,15 @@ fn view(x: &Xvfb, args: &[&str]) -> Output {
 
 fn render(scene: &Path, out: &Path, backend: &str) {
     let o = strahl()
-        .args(["render", "--quiet", "--backend", backend, "--spp", "4", "-o"])
+        .args([
+            "render",
+            "--quiet",
+            "--backend",
+            backend,
+            "--spp",
+            "4",
+            "-o",
+        ])
         .arg(out)
         .arg(scene)
         .output()
@@ -256,7 +264,10 @@ fn vec3(block: &str, key: &str) -> glam::Vec3 {
         .find(|l| l.starts_with(&format!("{key} =")))
         .unwrap_or_else(|| panic!("no `{key}` in\n{block}"));
     let inner = line.split('[').nth(1).unwrap().trim_end_matches(']');
-    let v: Vec<f32> = inner.split(',').map(|s| s.trim().parse().unwrap()).collect();
+    let v: Vec<f32> = inner
+        .split(',')
+        .map(|s| s.trim().parse().unwrap())
+        .collect();
     glam::Vec3::new(v[0], v[1], v[2])
 }
 
@@ -397,7 +408,8 @@ fn real_mouse_and_keys_orbit_and_print_the_camera() {
     let target = vec3(&before, "look_at");
     assert!((vec3(&after, "look_at") - target).length() < 1e-5);
     // 16 pixels of the 64-pixel width: 45 degrees about the up axis, to the left.
-    let expected = target + glam::Quat::from_rotation_y(-std::f32::consts::FRAC_PI_4) * (p0 - target);
+    let expected =
+        target + glam::Quat::from_rotation_y(-std::f32::consts::FRAC_PI_4) * (p0 - target);
     assert!(
         (p1 - expected).length() < 1e-3,
         "orbit moved the eye from {p0} to {p1}, expected {expected}"
@@ -409,7 +421,10 @@ fn wait_for(path: &Path, child: &mut Child) {
     let start = Instant::now();
     while !path.exists() {
         if let Ok(Some(status)) = child.try_wait() {
-            panic!("the viewer exited ({status}) before writing {}", path.display());
+            panic!(
+                "the viewer exited ({status}) before writing {}",
+                path.display()
+            );
         }
         assert!(start.elapsed() < TIMEOUT, "no {}", path.display());
         std::thread::sleep(Duration::from_millis(50));
@@ -439,7 +454,14 @@ fn saving_the_scene_reloads_it_and_a_broken_scene_keeps_the_last_image() {
     )
     .unwrap();
     let mut child = strahl()
-        .args(["view", p(&scene), "--script", p(&script), "--exit-after-spp", "2"])
+        .args([
+            "view",
+            p(&scene),
+            "--script",
+            p(&script),
+            "--exit-after-spp",
+            "2",
+        ])
         .env("DISPLAY", &x.display)
         .env_remove("WAYLAND_DISPLAY")
         .stdout(Stdio::piped())

@@ -10,16 +10,14 @@ use super::watch::{self, Watcher};
 use super::{ViewArgs, ViewBackend};
 use crate::gpu::GpuContext;
 use crate::scene::Scene;
-use anyhow::Context as _;
 use std::collections::VecDeque;
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
-use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event::{ElementState, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow};
-use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 /// How long after the last camera input the film stays at reduced resolution.
@@ -39,16 +37,6 @@ struct Live {
     refiner: Refiner,
 }
 
-/// Mouse buttons held and the cursor's last position.
-#[derive(Default)]
-struct Mouse {
-    left: bool,
-    pan_button: bool,
-    last: Option<(f64, f64)>,
-    shift: bool,
-    ctrl: bool,
-}
-
 /// The viewer's state.
 pub struct App {
     args: ViewArgs,
@@ -59,7 +47,7 @@ pub struct App {
     settings: Settings,
     script: VecDeque<Step>,
     sleep_until: Option<Instant>,
-    mouse: Mouse,
+    mouse: input::Mouse,
     /// The refinement must start again (camera, settings, size or scene changed).
     dirty: bool,
     /// The scale of the run in progress (1: full resolution).
@@ -103,7 +91,7 @@ impl App {
             settings,
             script: script.into(),
             sleep_until: None,
-            mouse: Mouse::default(),
+            mouse: input::Mouse::default(),
             dirty: true,
             scale: 1,
             moving_until: None,
@@ -132,47 +120,7 @@ impl App {
         let scene = self.scene.take().expect("started once");
         let width = self.args.width.unwrap_or(scene.image.width);
         let height = self.args.height.unwrap_or(scene.image.height);
-        let attributes = Window::default_attributes()
-            .with_title("strahl view")
-            .with_inner_size(winit::dpi::PhysicalSize::new(width, height));
-        let window = Arc::new(
-            el.create_window(attributes)
-                .context("cannot open a window")?,
-        );
-        // Keys reach the window even without a window manager (Xvfb).
-        window.focus_window();
-        let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
-            el.owned_display_handle(),
-        ));
-        desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
-        let instance = wgpu::Instance::new(desc);
-        let surface = instance
-            .create_surface(window.clone())
-            .context("cannot create a wgpu surface for the window")?;
-        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
-            Ok(wanted) => pollster::block_on(instance.enumerate_adapters(desc_backends()))
-                .into_iter()
-                .find(|a| {
-                    a.get_info()
-                        .name
-                        .to_lowercase()
-                        .contains(&wanted.to_lowercase())
-                        && a.is_surface_supported(&surface)
-                })
-                .with_context(|| {
-                    format!("no adapter matching WGPU_ADAPTER_NAME={wanted:?} can show the window")
-                })?,
-            Err(_) => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::from_env()
-                    .unwrap_or(wgpu::PowerPreference::HighPerformance),
-                compatible_surface: Some(&surface),
-                ..Default::default()
-            }))
-            .context("no GPU adapter can show the window")?,
-        };
-        let shaders = crate::gpu::shaders::ShaderDir::from_env()?;
-        let ctx: &'static GpuContext =
-            Box::leak(Box::new(GpuContext::from_adapter(adapter, shaders)?));
+        let (window, ctx, surface) = super::window::open(el, width, height)?;
         let size = window.inner_size();
         let display = Display::new(ctx, surface, size.width, size.height)?;
         let tracer = match self.args.backend {
@@ -236,10 +184,7 @@ impl App {
     /// Apply one input event (`scripted`: from a script, so no reduced-resolution
     /// frames while "moving").
     fn apply(&mut self, el: &ActiveEventLoop, input: Input, scripted: bool) {
-        let (w, h) = self
-            .live
-            .as_ref()
-            .map_or((1, 1), |l| l.display.size());
+        let (w, h) = self.live.as_ref().map_or((1, 1), |l| l.display.size());
         let mut moved = true;
         match input {
             Input::Drag(Drag::Orbit, dx, dy) => self.camera.orbit(dx, dy, w, h),
@@ -333,7 +278,9 @@ impl App {
                     }
                     self.wait_reload_from = None;
                 }
-                Step::Sleep(s) => self.sleep_until = Some(Instant::now() + Duration::from_secs_f32(s)),
+                Step::Sleep(s) => {
+                    self.sleep_until = Some(Instant::now() + Duration::from_secs_f32(s))
+                }
                 Step::Screenshot(path) => {
                     let live = self.live.as_ref().expect("running");
                     live.display.screenshot(live.ctx, &path)?;
@@ -378,7 +325,11 @@ impl App {
                 1
             };
             let camera = self.camera.to_camera();
-            let spp = if moving { 1 } else { self.settings.sampling.spp };
+            let spp = if moving {
+                1
+            } else {
+                self.settings.sampling.spp
+            };
             if let Err(e) = live
                 .refiner
                 .restart(&camera, &self.settings, w, h, self.scale, spp)
@@ -450,11 +401,6 @@ impl App {
     }
 }
 
-/// The instance's backends as `WGPU_BACKEND` asks, or the primary ones.
-fn desc_backends() -> wgpu::Backends {
-    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY)
-}
-
 /// With `--backend auto`, go on on the CPU after a GPU error (with a warning).
 fn fallback(live: &mut Live, args: &ViewArgs, e: crate::Error) -> anyhow::Result<()> {
     match (&e, args.backend) {
@@ -497,47 +443,20 @@ impl ApplicationHandler for App {
                 self.mouse.ctrl = m.state().control_key();
             }
             WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
-                let base = match &event.logical_key {
-                    Key::Named(NamedKey::Escape) => "escape".to_string(),
-                    Key::Named(NamedKey::Home) => "home".to_string(),
-                    Key::Character(c) => c.to_lowercase(),
-                    _ => return,
-                };
-                let name = if self.mouse.ctrl {
-                    format!("ctrl+{base}")
-                } else {
-                    base
+                let Some(name) = input::key_name(&event.logical_key, self.mouse.ctrl) else {
+                    return;
                 };
                 if let Some(action) = input::action(&name) {
                     self.apply(el, Input::Key(action), false);
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
-                let down = state == ElementState::Pressed;
-                match button {
-                    MouseButton::Left => self.mouse.left = down,
-                    MouseButton::Right | MouseButton::Middle => self.mouse.pan_button = down,
-                    _ => {}
-                }
+                self.mouse.button(button, state == ElementState::Pressed);
             }
             WindowEvent::CursorMoved { position, .. } => {
-                let (x, y) = (position.x, position.y);
-                if let Some((lx, ly)) = self.mouse.last {
-                    let (dx, dy) = ((x - lx) as f32, (y - ly) as f32);
-                    let kind = if self.mouse.pan_button || (self.mouse.left && self.mouse.shift) {
-                        Some(Drag::Pan)
-                    } else if self.mouse.left {
-                        Some(Drag::Orbit)
-                    } else {
-                        None
-                    };
-                    if let Some(kind) = kind {
-                        if dx != 0.0 || dy != 0.0 {
-                            self.apply(el, Input::Drag(kind, dx, dy), false);
-                        }
-                    }
+                if let Some(drag) = self.mouse.moved(position.x, position.y) {
+                    self.apply(el, drag, false);
                 }
-                self.mouse.last = Some((x, y));
             }
             WindowEvent::MouseWheel { delta, .. } => {
                 let lines = match delta {

@@ -206,7 +206,8 @@ impl Display {
     /// configured again (the frame is skipped).
     pub fn present(&mut self, ctx: &GpuContext) {
         let frame = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&ctx.device, &self.config);
                 return;
@@ -224,6 +225,13 @@ impl Display {
     /// Draw the pass as it would appear on the window into a texture of the surface's
     /// format and size, and write it as an 8-bit RGB PNG (atomically).
     pub fn screenshot(&self, ctx: &GpuContext, path: &Path) -> anyhow::Result<()> {
+        use wgpu::TextureFormat::{Bgra8Unorm, Rgba8Unorm};
+        if !matches!(self.view_format, Bgra8Unorm | Rgba8Unorm) {
+            anyhow::bail!(
+                "screenshots need an 8-bit RGBA or BGRA surface (this one is {:?})",
+                self.view_format
+            );
+        }
         let (width, height) = self.size();
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("screenshot"),
@@ -239,7 +247,12 @@ impl Display {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
-        self.draw(ctx, &texture.create_view(&Default::default()), width, height);
+        self.draw(
+            ctx,
+            &texture.create_view(&Default::default()),
+            width,
+            height,
+        );
         let row = (4 * width).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
         let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("screenshot readback"),
@@ -266,7 +279,7 @@ impl Display {
         ctx.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| anyhow::anyhow!("reading the screenshot back failed: {e}"))?;
-        let bgra = matches!(self.view_format, wgpu::TextureFormat::Bgra8Unorm);
+        let bgra = self.view_format == Bgra8Unorm;
         let mut rgb = Vec::with_capacity((3 * width * height) as usize);
         {
             let data = slice

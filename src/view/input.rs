@@ -41,15 +41,39 @@ pub const KEYS: &[(&str, Action, &str)] = &[
     ("e", Action::Fly(0, 1, 0), "fly up"),
     ("q", Action::Fly(0, -1, 0), "fly down"),
     ("home", Action::Reset, "back to the scene's camera"),
-    ("plus", Action::Fov(1), "widen the field of view by 5 degrees (also `=`)"),
-    ("minus", Action::Fov(-1), "narrow the field of view by 5 degrees"),
-    ("c", Action::PrintCamera, "print the camera as a [camera] block"),
+    (
+        "plus",
+        Action::Fov(1),
+        "widen the field of view by 5 degrees (also `=`)",
+    ),
+    (
+        "minus",
+        Action::Fov(-1),
+        "narrow the field of view by 5 degrees",
+    ),
+    (
+        "c",
+        Action::PrintCamera,
+        "print the camera as a [camera] block",
+    ),
     ("p", Action::Sampler, "next sampler"),
     ("f", Action::Filter, "next filter"),
-    ("r", Action::Radius, "next filter radius (0.5, 1, 1.5, 2, 3)"),
+    (
+        "r",
+        Action::Radius,
+        "next filter radius (0.5, 1, 1.5, 2, 3)",
+    ),
     ("m", Action::MaxDepth, "next max_depth (0 to 8)"),
-    ("v", Action::Aov, "show image, depth, normal, albedo in turn"),
-    ("ctrl+s", Action::Save, "save the film (PNG or EXR, see --save)"),
+    (
+        "v",
+        Action::Aov,
+        "show image, depth, normal, albedo in turn",
+    ),
+    (
+        "ctrl+s",
+        Action::Save,
+        "save the film (PNG or EXR, see --save)",
+    ),
     ("h", Action::Help, "print this key list"),
     ("escape", Action::Quit, "quit (also ctrl+q)"),
 ];
@@ -77,6 +101,19 @@ pub fn action(name: &str) -> Option<Action> {
         _ => {}
     }
     KEYS.iter().find(|k| k.0 == name).map(|k| k.1)
+}
+
+/// A window's key press by its script name (`ctrl+` in front while Ctrl is held), or
+/// `None` for keys without an action.
+pub fn key_name(key: &winit::keyboard::Key, ctrl: bool) -> Option<String> {
+    use winit::keyboard::{Key, NamedKey};
+    let base = match key {
+        Key::Named(NamedKey::Escape) => "escape".to_string(),
+        Key::Named(NamedKey::Home) => "home".to_string(),
+        Key::Character(c) => c.to_lowercase(),
+        _ => return None,
+    };
+    Some(if ctrl { format!("ctrl+{base}") } else { base })
 }
 
 /// The key list as `--help` and `H` print it.
@@ -109,6 +146,44 @@ pub enum Input {
     Drag(Drag, f32, f32),
     /// Wheel lines (positive: towards the scene).
     Wheel(f32),
+}
+
+/// Mouse buttons held, the cursor's last position and the modifiers.
+#[derive(Debug, Default)]
+pub struct Mouse {
+    left: bool,
+    pan_button: bool,
+    last: Option<(f64, f64)>,
+    /// Shift is held (shift+left pans).
+    pub shift: bool,
+    /// Ctrl is held (ctrl+s saves, ctrl+q quits).
+    pub ctrl: bool,
+}
+
+impl Mouse {
+    /// A button went down or up.
+    pub fn button(&mut self, button: winit::event::MouseButton, down: bool) {
+        use winit::event::MouseButton;
+        match button {
+            MouseButton::Left => self.left = down,
+            MouseButton::Right | MouseButton::Middle => self.pan_button = down,
+            _ => {}
+        }
+    }
+
+    /// The cursor moved to (x, y): the drag it makes, if a button is held.
+    pub fn moved(&mut self, x: f64, y: f64) -> Option<Input> {
+        let last = self.last.replace((x, y))?;
+        let (dx, dy) = ((x - last.0) as f32, (y - last.1) as f32);
+        let kind = if self.pan_button || (self.left && self.shift) {
+            Drag::Pan
+        } else if self.left {
+            Drag::Orbit
+        } else {
+            return None;
+        };
+        (dx != 0.0 || dy != 0.0).then_some(Input::Drag(kind, dx, dy))
+    }
 }
 
 /// One line of a `--script` file.
@@ -177,7 +252,10 @@ pub fn parse_script(text: &str, path: &Path) -> Result<Vec<Step>, String> {
             "key" => {
                 expect(2)?;
                 Step::Input(Input::Key(action(words[1]).ok_or_else(|| {
-                    fail(format!("unknown key `{}` (see the key list, `H`)", words[1]))
+                    fail(format!(
+                        "unknown key `{}` (see the key list, `H`)",
+                        words[1]
+                    ))
                 })?))
             }
             "drag" => {

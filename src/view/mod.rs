@@ -9,6 +9,7 @@ pub mod display;
 pub mod input;
 pub mod refine;
 pub mod watch;
+pub mod window;
 
 use std::path::PathBuf;
 

@@ -96,6 +96,9 @@ pub fn file_camera(scene_path: &Path) -> Option<(f32, Option<glam::Vec3>)> {
     let file = toml::from_str::<crate::scene::file::SceneFile>(&text).ok()?;
     let c = file.camera.get_ref();
     let d = glam::Vec3::from(c.look_at) - glam::Vec3::from(c.position);
-    let up = c.transform.is_empty().then(|| glam::Vec3::from(c.up).normalize_or_zero());
+    let up = c
+        .transform
+        .is_empty()
+        .then(|| glam::Vec3::from(c.up).normalize_or_zero());
     Some((d.length(), up.filter(|u| *u != glam::Vec3::ZERO)))
 }
