@@ -30,5 +30,6 @@ pub mod scene;
 pub mod study;
 pub mod thumbnails;
 pub mod types;
+pub mod view;
 
 pub use error::{Error, Result};

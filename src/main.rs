@@ -48,6 +48,9 @@ enum Command {
     /// Render thumbnails of many models (files or folders of .obj/.ply/.gltf/.glb) in one
     /// process; failures are reported and skipped, the exit status is how many failed.
     Thumbnails(ThumbnailArgs),
+    /// Open a window that refines the scene progressively; the mouse and keys move the
+    /// camera (`C` prints it as a [camera] block), saves reload the scene.
+    View(Box<strahl::view::ViewArgs>),
     /// Write the project's procedural assets (meshes, textures) into a folder.
     Assets {
         /// The folder (created if missing).
@@ -338,6 +341,7 @@ fn main() -> ExitCode {
         Command::Scene(args) => scene_command(args),
         Command::Thumbnails(args) => return thumbnails_command(args),
         Command::Assets { dir } => assets_command(&dir),
+        Command::View(args) => strahl::view::run(*args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
