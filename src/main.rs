@@ -92,6 +92,9 @@ struct StudyArgs {
     /// Number of seeds each error is averaged over.
     #[arg(long, default_value_t = 4)]
     seeds: u32,
+    /// Progress display: auto (a bar on a terminal), bar, plain (`progress 37% eta 12s`), none.
+    #[arg(long, default_value = "auto")]
+    progress: String,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -503,6 +506,16 @@ fn study_command(args: StudyArgs) -> anyhow::Result<()> {
         }
         .into());
     }
+    let progress = ProgressMode::from_name(&args.progress).ok_or_else(|| {
+        arg_error(
+            "--progress",
+            format!(
+                "unknown mode `{}` (one of {})",
+                args.progress,
+                ProgressMode::NAMES.join(", ")
+            ),
+        )
+    })?;
     let options = strahl::study::StudyOptions {
         seeds: (1..=args.seeds).collect(),
         ..Default::default()
@@ -513,7 +526,8 @@ fn study_command(args: StudyArgs) -> anyhow::Result<()> {
         None => render::Backend::Cpu(Traversal::Bvh),
     };
     let start = std::time::Instant::now();
-    let report = strahl::study::run(&scene, backend, &args.output, &options)?;
+    let report =
+        strahl::study::run_with_progress(&scene, backend, &args.output, &options, progress)?;
     print!("{}", strahl::study::markdown(&report, &options));
     println!(
         "\nwrote {} ({:.1} s)",

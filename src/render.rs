@@ -698,6 +698,17 @@ pub fn render_scene(
     backend: Backend,
     options: &RenderOptions,
 ) -> Result<(Film, RenderStats, String)> {
+    render_scene_with_progress(scene, accel, backend, options, &mut |_| {})
+}
+
+/// [`render_scene`], calling `progress` with the number of samples finished as they finish.
+pub fn render_scene_with_progress(
+    scene: &Scene,
+    accel: &crate::buffers::AccelOptions,
+    backend: Backend,
+    options: &RenderOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<(Film, RenderStats, String)> {
     let buffers = SceneBuffers::build(scene, accel)?;
     let (width, height) = (scene.image.width, scene.image.height);
     let frame = frame(
@@ -718,12 +729,12 @@ pub fn render_scene(
         Backend::Gpu(ctx) => {
             let (mut r, options) = crate::gpu::GpuRenderer::new(ctx, &buffers, &frame, options)?;
             let job = Job { options, ..job };
-            let stats = render(&mut r, &job, &mut |_| {}, &mut sink)?;
+            let stats = render(&mut r, &job, progress, &mut sink)?;
             (stats, r.device_name())
         }
         Backend::Cpu(traversal) => {
             let mut r = CpuRenderer::new(&buffers, &frame, traversal);
-            let stats = render(&mut r, &job, &mut |_| {}, &mut sink)?;
+            let stats = render(&mut r, &job, progress, &mut sink)?;
             (stats, r.device_name())
         }
     };

@@ -293,3 +293,29 @@ fn a_time_limit_is_kept() {
         );
     }
 }
+
+/// `strahl study --progress plain` reports its renders' progress as it goes.
+#[test]
+fn the_study_reports_progress() {
+    let d = dir("study");
+    let o = ok(&[
+        "study",
+        "--backend",
+        "cpu",
+        "--seeds",
+        "1",
+        "--progress",
+        "plain",
+        "-o",
+        s(&d),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let percents: Vec<u32> = stderr
+        .lines()
+        .filter_map(|l| l.strip_prefix("progress "))
+        .map(|l| l.split('%').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(percents.len() >= 5, "{stderr}");
+    assert!(percents.windows(2).all(|w| w[0] < w[1]), "{percents:?}");
+    assert!(*percents.last().unwrap() >= 99, "{percents:?}");
+}

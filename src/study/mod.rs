@@ -3,11 +3,12 @@
 //! reconstructs the reference.
 
 pub mod plot;
+pub mod progress;
 
 use crate::buffers::AccelOptions;
 use crate::error::{Error, Result};
 use crate::film::{FilterKind, SamplerKind, SamplingSettings};
-use crate::render::{Backend, RenderOptions, render_scene};
+use crate::render::{Backend, RenderOptions, render_scene_with_progress};
 use crate::scene::{
     Camera, ImageSettings, Light, Material, MaterialDesc, Mesh, Scene, SceneObject, Shape, Texture,
 };
@@ -305,7 +306,27 @@ fn render(
         tile_size: crate::render::AUTO_TILE,
         batch_spp: 64,
     };
-    let (film, _, _) = render_scene(&scene, &AccelOptions::default(), backend, &options)?;
+    let (film, _, _) = progress::with(|report| {
+        let options = match report {
+            // Tiles do not change the image, only how often progress moves.
+            Some(_) => RenderOptions {
+                tile_size: crate::render::progress_tile(options.batch_spp),
+                ..options
+            },
+            None => options,
+        };
+        render_scene_with_progress(
+            &scene,
+            &AccelOptions::default(),
+            backend,
+            &options,
+            &mut |n| {
+                if let Some(r) = report.as_deref_mut() {
+                    r.advance(n);
+                }
+            },
+        )
+    })?;
     Ok(LinearImage {
         width,
         height,
@@ -573,6 +594,18 @@ pub fn json(report: &StudyReport) -> String {
         list(&report.comparisons),
         list(&report.convergence)
     )
+}
+
+/// [`run`], showing progress in `mode` over all of the study's renders.
+pub fn run_with_progress(
+    scene: &Scene,
+    backend: Backend,
+    dir: &Path,
+    options: &StudyOptions,
+    mode: crate::progress::ProgressMode,
+) -> Result<StudyReport> {
+    let total = progress::study_samples(options);
+    progress::reporting(mode, total, || run(scene, backend, dir, options))
 }
 
 /// Run the whole study and write its files into `dir`: every image, contact sheets laid
