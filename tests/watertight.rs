@@ -235,3 +235,23 @@ fn slivers_are_hit_accurately() {
         }
     }
 }
+
+/// The dark pixel the issue found at the torus silhouette of `scenes/example.toml`
+/// (532, 205) on the CPU, a shadow ray that hit the torus it left: now lit like its
+/// neighbour (before: sRGB 63, 56, 25 beside 231, 204, 123).
+#[test]
+fn the_torus_silhouette_pixel_is_lit() {
+    let scene = common::scene("scenes/example.toml");
+    let image = common::cpu(&scene).srgb8();
+    let at = |x: usize, y: usize| {
+        let k = 3 * (y * scene.image.width as usize + x);
+        [image[k], image[k + 1], image[k + 2]]
+    };
+    let (pixel, left) = (at(532, 205), at(531, 205));
+    for c in 0..3 {
+        assert!(
+            pixel[c].abs_diff(left[c]) <= 8,
+            "(532, 205) is {pixel:?}, its left neighbour {left:?}"
+        );
+    }
+}
