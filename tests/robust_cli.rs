@@ -95,8 +95,9 @@ fn interrupted_renders_leave_nothing_and_keep_the_old_output() {
             std::thread::sleep(Duration::from_millis(50));
         }
         std::thread::sleep(Duration::from_millis(1000));
-        let sent = Command::new("kill")
-            .args(["-s", signal, &child.id().to_string()])
+        // The shell's own `kill`, present wherever `sh` is (no procps needed).
+        let sent = Command::new("sh")
+            .args(["-c", &format!("kill -s {signal} {}", child.id())])
             .status()
             .unwrap();
         assert!(sent.success());
