@@ -95,8 +95,9 @@ fn interrupted_renders_leave_nothing_and_keep_the_old_output() {
             std::thread::sleep(Duration::from_millis(50));
         }
         std::thread::sleep(Duration::from_millis(1000));
-        let sent = Command::new("kill")
-            .args(["-s", signal, &child.id().to_string()])
+        // The shell's own `kill`, present wherever `sh` is (no procps needed).
+        let sent = Command::new("sh")
+            .args(["-c", &format!("kill -s {signal} {}", child.id())])
             .status()
             .unwrap();
         assert!(sent.success());
@@ -292,4 +293,30 @@ fn a_time_limit_is_kept() {
             "{backend}: stopped early, at {seconds:.2} s ({spp} spp)"
         );
     }
+}
+
+/// `strahl study --progress plain` reports its renders' progress as it goes.
+#[test]
+fn the_study_reports_progress() {
+    let d = dir("study");
+    let o = ok(&[
+        "study",
+        "--backend",
+        "cpu",
+        "--seeds",
+        "1",
+        "--progress",
+        "plain",
+        "-o",
+        s(&d),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let percents: Vec<u32> = stderr
+        .lines()
+        .filter_map(|l| l.strip_prefix("progress "))
+        .map(|l| l.split('%').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(percents.len() >= 5, "{stderr}");
+    assert!(percents.windows(2).all(|w| w[0] < w[1]), "{percents:?}");
+    assert!(*percents.last().unwrap() >= 99, "{percents:?}");
 }
