@@ -316,8 +316,8 @@ impl SceneBuffers {
     }
 
     fn pack_materials(&mut self, scene: &Scene) {
-        let mipped = mipped_textures(scene);
-        let textures = fit_textures(&scene.textures, &mipped, TEXEL_BUDGET);
+        let mipped = scene::mip::mipped_textures(scene);
+        let textures = scene::mip::fit_textures(&scene.textures, &mipped, TEXEL_BUDGET);
         let mut texture_index = Vec::with_capacity(textures.len());
         for (t, &mips) in textures.iter().zip(&mipped) {
             texture_index.push(self.textures.len() as u32);
@@ -355,7 +355,7 @@ impl SceneBuffers {
                 texture: tex(m.texture),
                 bump: tex(m.bump),
                 normal_map: tex(m.normal_map),
-                flags: if filter_of(scene, m) == scene::TextureFilter::Bilinear {
+                flags: if scene::mip::filter_of(scene, m) == scene::TextureFilter::Bilinear {
                     MATERIAL_BILINEAR
                 } else {
                     0
@@ -385,70 +385,6 @@ impl SceneBuffers {
 /// Most texels of all textures together: what one 128 MiB binding holds (the binding
 /// limit of WebGPU's defaults and of lavapipe).
 pub const TEXEL_BUDGET: usize = (128 << 20) / 4;
-
-/// A material's texture filter: its own or the scene's.
-fn filter_of(scene: &Scene, m: &scene::Material) -> scene::TextureFilter {
-    m.desc.texture_filter.unwrap_or(scene.image.texture_filter)
-}
-
-/// Which of the scene's textures get a mip chain: colour textures and normal maps of
-/// trilinear materials (bump maps are looked up in the full-size image).
-fn mipped_textures(scene: &Scene) -> Vec<bool> {
-    let mut mipped = vec![false; scene.textures.len()];
-    for m in &scene.materials {
-        if filter_of(scene, m) == scene::TextureFilter::Trilinear {
-            for t in [m.texture, m.normal_map].into_iter().flatten() {
-                mipped[t] = true;
-            }
-        }
-    }
-    mipped
-}
-
-/// Texels a texture takes in the texel buffer, with its mip chain when `mipped`.
-fn stored_texels(t: &scene::Texture, mipped: bool) -> usize {
-    if mipped {
-        scene::mip::chain_texels(t.width, t.height)
-    } else {
-        t.texels.len()
-    }
-}
-
-/// The scene's textures, with the largest halved (and a warning logged) until all fit in
-/// `budget` texels (counting the mip chains of the `mipped` ones).
-fn fit_textures(
-    textures: &[scene::Texture],
-    mipped: &[bool],
-    budget: usize,
-) -> Vec<scene::Texture> {
-    let mut out = textures.to_vec();
-    let total = |out: &[scene::Texture]| -> usize {
-        out.iter()
-            .zip(mipped)
-            .map(|(t, &m)| stored_texels(t, m))
-            .sum()
-    };
-    while total(&out) > budget {
-        let Some(largest) = out
-            .iter_mut()
-            .filter(|t| t.texels.len() > 1)
-            .max_by_key(|t| t.texels.len())
-        else {
-            break;
-        };
-        let half = largest.half_size();
-        log::warn!(
-            "{}: {}x{} texture downscaled to {}x{} so that all textures fit in GPU memory",
-            largest.source.display(),
-            largest.width,
-            largest.height,
-            half.width,
-            half.height
-        );
-        *largest = half;
-    }
-    out
-}
 
 fn object(kind: u32, object_to_world: &Mat4, material: u32, root: u32, flags: u32) -> Object {
     Object {
@@ -533,32 +469,5 @@ fn ellipsoid_box(m: &Mat4) -> Aabb {
     Aabb {
         min: c - r,
         max: c + r,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn textures_over_the_budget_are_halved_until_they_fit() {
-        let big = scene::Texture::from_rgba8("big".into(), 64, 32, &[200; 64 * 32 * 4], true);
-        let small = scene::Texture::from_rgba8("small".into(), 8, 8, &[10; 8 * 8 * 4], true);
-        // 64x32 + 8x8 = 2112 texels; halving the big one once gives 576.
-        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 600);
-        assert_eq!((fitted[0].width, fitted[0].height), (32, 16));
-        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 200);
-        assert_eq!((fitted[0].width, fitted[0].height), (16, 8));
-        assert_eq!(fitted[1], small);
-        assert!(
-            fitted[0]
-                .texels
-                .iter()
-                .all(|&t| t == u32::from_le_bytes([200; 4]))
-        );
-        assert_eq!(
-            fit_textures(std::slice::from_ref(&big), &[true], 1 << 20)[0],
-            big
-        );
     }
 }

@@ -104,6 +104,8 @@ fn refract(d: DVec3, n: DVec3, eta: f64) -> DVec3 {
 const CHECKER_FLOOR: &str = r#"
 [materials.checker]
 texture = "../assets/checker.png"
+# The closed form reads single texels: unfiltered (full-size, bilinear) lookups.
+texture_filter = "bilinear"
 ambient = [1.0, 1.0, 1.0]
 diffuse = [0.0, 0.0, 0.0]
 uv_scale = [2.0, 2.0]
@@ -202,6 +204,8 @@ ior = {ior}
 diffuse = [0.0, 0.0, 0.0]
 [materials.checker]
 texture = "../assets/checker.png"
+# The closed form reads single texels: unfiltered (full-size, bilinear) lookups.
+texture_filter = "bilinear"
 ambient = [1.0, 1.0, 1.0]
 diffuse = [0.0, 0.0, 0.0]
 uv_scale = [4.0, 4.0]

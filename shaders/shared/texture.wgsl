@@ -14,12 +14,26 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     return select(high, low, c <= vec3<f32>(0.04045));
 }
 
-// One texel, with repeat wrapping, decoded to linear.
+// Index i of a bilinear lookup (from -1 to n) wrapped into 0..n-1. Written without `%`
+// of negative numbers, which GLSL leaves undefined (the GL backend read other rows).
+fn wrap_index(i: i32, n: i32) -> i32 {
+    var k = i;
+    if k < 0 {
+        k += n;
+    }
+    if k >= n {
+        k -= n;
+    }
+    return clamp(k, 0, n - 1);
+}
+
+// One texel, with repeat wrapping (x from -1 to width, y from -1 to height), decoded to
+// linear.
 fn texel(info: TextureInfo, x: i32, y: i32) -> vec4<f32> {
     let w = i32(info.width);
     let h = i32(info.height);
-    let xi = ((x % w) + w) % w;
-    let yi = ((y % h) + h) % h;
+    let xi = wrap_index(x, w);
+    let yi = wrap_index(y, h);
     let c = unpack4x8unorm(texels[info.offset + u32(yi * w + xi)]);
     if (info.flags & TEXTURE_SRGB) != 0u {
         return vec4<f32>(srgb_to_linear(c.rgb), c.a);

@@ -28,12 +28,26 @@ fn fract(x: f32) -> f32 {
     x - x.floor()
 }
 
-/// One texel, with repeat wrapping, decoded to linear.
+/// Index i of a bilinear lookup (from -1 to n) wrapped into 0..n-1, as the shader does
+/// it (without `%` of negative numbers, which GLSL leaves undefined).
+pub fn wrap_index(i: i32, n: i32) -> i32 {
+    let mut k = i;
+    if k < 0 {
+        k += n;
+    }
+    if k >= n {
+        k -= n;
+    }
+    k.clamp(0, n - 1)
+}
+
+/// One texel, with repeat wrapping (x from -1 to width, y from -1 to height), decoded
+/// to linear.
 pub fn texel(scene: &SceneView, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
     let w = info.width as i32;
     let h = info.height as i32;
-    let xi = ((x % w) + w) % w;
-    let yi = ((y % h) + h) % h;
+    let xi = wrap_index(x, w);
+    let yi = wrap_index(y, h);
     let c = unpack4x8unorm(scene.texels[(info.offset + (yi * w + xi) as u32) as usize]);
     if info.flags & TEXTURE_SRGB != 0 {
         Vec4::new(

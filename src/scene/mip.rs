@@ -24,7 +24,7 @@ impl TextureFilter {
     }
 }
 
-use super::Texture;
+use super::{Material, Scene, Texture};
 
 /// The spread angle (radians) of a camera ray's cone for a vertical field of view of
 /// `fov` degrees over `height` pixels: the angle one pixel subtends at the image centre
@@ -113,6 +113,66 @@ pub fn mip_levels(texture: &Texture) -> Vec<u32> {
     out
 }
 
+/// A material's texture filter: its own or the scene's.
+pub fn filter_of(scene: &Scene, m: &Material) -> TextureFilter {
+    m.desc.texture_filter.unwrap_or(scene.image.texture_filter)
+}
+
+/// Which of the scene's textures get a mip chain: colour textures and normal maps of
+/// trilinear materials (bump maps are looked up in the full-size image).
+pub fn mipped_textures(scene: &Scene) -> Vec<bool> {
+    let mut mipped = vec![false; scene.textures.len()];
+    for m in &scene.materials {
+        if filter_of(scene, m) == TextureFilter::Trilinear {
+            for t in [m.texture, m.normal_map].into_iter().flatten() {
+                mipped[t] = true;
+            }
+        }
+    }
+    mipped
+}
+
+/// Texels a texture takes in the texel buffer, with its mip chain when `mipped`.
+pub fn stored_texels(t: &Texture, mipped: bool) -> usize {
+    if mipped {
+        chain_texels(t.width, t.height)
+    } else {
+        t.texels.len()
+    }
+}
+
+/// The scene's textures, with the largest halved (and a warning logged) until all fit in
+/// `budget` texels (counting the mip chains of the `mipped` ones).
+pub fn fit_textures(textures: &[Texture], mipped: &[bool], budget: usize) -> Vec<Texture> {
+    let mut out = textures.to_vec();
+    let total = |out: &[Texture]| -> usize {
+        out.iter()
+            .zip(mipped)
+            .map(|(t, &m)| stored_texels(t, m))
+            .sum()
+    };
+    while total(&out) > budget {
+        let Some(largest) = out
+            .iter_mut()
+            .filter(|t| t.texels.len() > 1)
+            .max_by_key(|t| t.texels.len())
+        else {
+            break;
+        };
+        let half = largest.half_size();
+        log::warn!(
+            "{}: {}x{} texture downscaled to {}x{} so that all textures fit in GPU memory",
+            largest.source.display(),
+            largest.width,
+            largest.height,
+            half.width,
+            half.height
+        );
+        *largest = half;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -142,5 +202,27 @@ mod tests {
         assert_eq!(top, [188, 188, 188, 255]);
         let linear = Texture::from_rgba8("c".into(), 2, 2, &rgba, false);
         assert_eq!(mip_levels(&linear)[0].to_le_bytes(), [128, 128, 128, 255]);
+    }
+
+    #[test]
+    fn textures_over_the_budget_are_halved_until_they_fit() {
+        let big = Texture::from_rgba8("big".into(), 64, 32, &[200; 64 * 32 * 4], true);
+        let small = Texture::from_rgba8("small".into(), 8, 8, &[10; 8 * 8 * 4], true);
+        // 64x32 + 8x8 = 2112 texels; halving the big one once gives 576.
+        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 600);
+        assert_eq!((fitted[0].width, fitted[0].height), (32, 16));
+        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 200);
+        assert_eq!((fitted[0].width, fitted[0].height), (16, 8));
+        assert_eq!(fitted[1], small);
+        assert!(
+            fitted[0]
+                .texels
+                .iter()
+                .all(|&t| t == u32::from_le_bytes([200; 4]))
+        );
+        assert_eq!(
+            fit_textures(std::slice::from_ref(&big), &[true], 1 << 20)[0],
+            big
+        );
     }
 }
