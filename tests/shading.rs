@@ -431,3 +431,73 @@ material = "checker"
         });
     assert!(hi - lo > 0.3, "bilinear from {lo} to {hi}");
 }
+
+#[test]
+fn uv_offset_and_rotation_move_the_texture_as_documented() {
+    // Left half red, right half blue (sRGB bytes 255 and 0: linear 1 and 0).
+    let path = common::output_dir().join("halves.png");
+    let mut rgb = Vec::new();
+    for _y in 0..64 {
+        for x in 0..64 {
+            rgb.extend(if x < 32 { [255u8, 0, 0] } else { [0, 0, 255] });
+        }
+    }
+    image::save_buffer(&path, &rgb, 64, 64, image::ExtendedColorType::Rgb8).unwrap();
+    for (offset, rotation) in [([0.0, 0.0], 0.0f64), ([0.5, 0.0], 0.0), ([0.0, 0.0], 90.0)] {
+        let s = scene(&format!(
+            r#"
+[image]
+width = 48
+height = 48
+ambient = [1.0, 1.0, 1.0]
+[camera]
+position = [0.0, 0.0, 5.0]
+look_at = [0.0, 0.0, 0.0]
+fov = 30.0
+[materials.halves]
+texture = "{}"
+ambient = [1.0, 1.0, 1.0]
+diffuse = [0.0, 0.0, 0.0]
+uv_offset = [{}, {}]
+uv_rotation = {rotation}
+[[objects]]
+type = "quad"
+corner = [-1.0, -1.0, 0.0]
+edge_u = [2.0, 0.0, 0.0]
+edge_v = [0.0, 2.0, 0.0]
+material = "halves"
+"#,
+            path.display(),
+            offset[0],
+            offset[1]
+        ))
+        .unwrap();
+        let (c, r) = (rotation.to_radians().cos(), rotation.to_radians().sin());
+        check_radiance(
+            &format!("uv {offset:?} {rotation}"),
+            &s,
+            400,
+            1e-5,
+            |i, j| {
+                let (e, d) = common::pixel_ray(&s, i, j);
+                let p = e + (-e.z / d.z) * d;
+                let (b1, b2) = ((p.x + 1.0) / 2.0, (p.y + 1.0) / 2.0);
+                if !(0.0..1.0).contains(&b1) || !(0.0..1.0).contains(&b2) {
+                    return None;
+                }
+                // uv' = offset + R (u, v), R counter-clockwise.
+                let u = c * b1 - r * b2 + offset[0];
+                let f = u - u.floor();
+                // Away from the halves' edges (bilinear blends one texel across them).
+                if (f - 0.5).abs() < 0.05 || !(0.05..0.95).contains(&f) {
+                    return None;
+                }
+                Some(if f < 0.5 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [0.0, 0.0, 1.0]
+                })
+            },
+        );
+    }
+}
