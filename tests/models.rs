@@ -443,14 +443,20 @@ fn smooth_normals_are_computed_for_meshes_without_them() {
         "",
     ));
     let m = &creased.world_mesh;
-    for t in 0..2 {
+    // Neighbouring sides meet at 72°, sides and base at 123°: with 60° every corner keeps
+    // its own face's normal, the apex split four ways and each base corner three ways.
+    for t in 0..m.triangles.len() {
+        let [a, b, c] = m.corners(t);
+        let face = (b - a).cross(c - a).normalize();
         for &v in &m.triangles[t] {
+            let n = m.normals[v as usize];
             assert!(
-                m.normals[v as usize].dot(-Vec3::Y) > 0.999,
-                "base corner {v}"
+                n.dot(face) > 0.999,
+                "triangle {t} corner {v}: {n} against {face}"
             );
         }
     }
+    assert_eq!(m.positions.len(), 4 + 4 * 3);
     let bad = scene_around(
         &dir,
         "bad",

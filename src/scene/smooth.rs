@@ -60,10 +60,13 @@ pub fn smooth_normals(mesh: &mut Mesh, crease_degrees: Option<f32>) {
     // New vertices where one vertex gets different normals at different corners.
     let mut split: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
     let mut assigned: Vec<Option<[u32; 3]>> = vec![None; mesh.positions.len()];
+    let had: Vec<bool> = (0..mesh.positions.len())
+        .map(|v| mesh.normals.get(v).is_some_and(|n| *n != Vec3::ZERO))
+        .collect();
     for (t, normals) in corner_normal.iter().enumerate() {
         for (k, &n) in normals.iter().enumerate() {
             let v = mesh.triangles[t][k] as usize;
-            if mesh.normals.get(v).is_some_and(|n| *n != Vec3::ZERO) {
+            if had[v] {
                 continue;
             }
             let key = n.to_array().map(f32::to_bits);
