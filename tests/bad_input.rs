@@ -301,7 +301,8 @@ fn render_obj(name: &str, obj: &str) -> (Option<i32>, String) {
     let dir = case_dir(&format!("obj-{name}"));
     std::fs::write(dir.join("mesh.obj"), obj).unwrap();
     let scene = dir.join("scene.toml");
-    std::fs::write(&scene, "[camera]\nposition = [0.0, 0.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[objects]]\ntype = \"mesh\"\nfile = \"mesh.obj\"\n").unwrap();
+    // Lit, so that a good OBJ renders without any warning (a scene without lights gets one).
+    std::fs::write(&scene, "[camera]\nposition = [0.0, 0.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[lights]]\ntype = \"point\"\nposition = [0.0, 2.0, 3.0]\n[[objects]]\ntype = \"mesh\"\nfile = \"mesh.obj\"\n").unwrap();
     let output = Command::new(env!("CARGO_BIN_EXE_strahl"))
         .args([
             "render",
