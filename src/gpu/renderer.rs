@@ -19,6 +19,7 @@ pub struct GpuRenderer<'a> {
     pipelines: std::sync::Arc<super::Pipelines>,
     trace_group: wgpu::BindGroup,
     reconstruct_group: wgpu::BindGroup,
+    params: wgpu::Buffer,
     tile: wgpu::Buffer,
     samples: wgpu::Buffer,
     film: wgpu::Buffer,
@@ -137,7 +138,7 @@ impl<'a> GpuRenderer<'a> {
         let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
             contents: bytemuck::bytes_of(params),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let tile = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tile"),
@@ -272,6 +273,7 @@ impl<'a> GpuRenderer<'a> {
             pipelines: pipelines.clone(),
             trace_group,
             reconstruct_group,
+            params: params_buffer,
             tile,
             samples,
             film,
@@ -284,6 +286,15 @@ impl<'a> GpuRenderer<'a> {
             aovs,
         };
         Ok((renderer, options))
+    }
+
+    /// Replace the scene constants for the tiles that follow (the viewer's moved camera
+    /// or smaller image): the features, sampling and filter must be those the renderer
+    /// was built for, and the image no larger.
+    pub fn set_params(&mut self, params: &Params) {
+        self.ctx
+            .queue
+            .write_buffer(&self.params, 0, bytemuck::bytes_of(params));
     }
 
     /// The device in use.

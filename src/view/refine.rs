@@ -137,6 +137,7 @@ impl Settings {
 }
 
 /// Where the passes run.
+#[derive(Clone, Copy)]
 pub enum Tracer {
     /// On the GPU that also shows the window.
     Gpu(&'static GpuContext),
@@ -147,6 +148,9 @@ pub enum Tracer {
 /// One refinement: a frame at one size and camera, and the film it fills.
 struct Run {
     frame: Frame,
+    /// The frame and size the GPU renderer was built for (it takes smaller images and
+    /// other cameras of the same frame).
+    built: (Frame, u32, u32),
     gpu: Option<GpuRenderer<'static>>,
     options: RenderOptions,
     film: Film,
@@ -241,15 +245,28 @@ impl Refiner {
             settings.shown != Shown::Image,
         );
         let mut options = RenderOptions::default();
-        let gpu = match self.tracer {
-            Tracer::Gpu(ctx) => {
+        let mut built = (frame.clone(), w, h);
+        // A moved camera or a smaller film reuses the GPU renderer: no new upload.
+        let reuse = self.run.take().filter(|r| {
+            r.gpu.is_some() && w <= r.built.1 && h <= r.built.2 && same_but_view(&r.built.0, &frame)
+        });
+        let gpu = match (self.tracer, reuse) {
+            (Tracer::Gpu(_), Some(old)) => {
+                options = old.options;
+                built = old.built;
+                let mut r = old.gpu.expect("filtered");
+                r.set_params(&frame.params);
+                Some(r)
+            }
+            (Tracer::Gpu(ctx), None) => {
                 let (r, o) = GpuRenderer::new(ctx, &self.buffers, &frame, &options)?;
                 options = o;
                 Some(r)
             }
-            Tracer::Cpu => None,
+            (Tracer::Cpu, _) => None,
         };
         self.run = Some(Run {
+            built,
             film: Film::new(Window::full(w, h), settings.shown != Shown::Image),
             frame,
             gpu,
@@ -374,6 +391,23 @@ impl Refiner {
         writer.push_film(&run.film)?;
         writer.finish()
     }
+}
+
+/// Whether two frames differ at most in the camera and the image size.
+fn same_but_view(a: &Frame, b: &Frame) -> bool {
+    let strip = |f: &Frame| {
+        let mut p = f.params;
+        p.camera_origin = [0.0; 3];
+        p.camera_forward = [0.0; 3];
+        p.camera_right = [0.0; 3];
+        p.camera_up = [0.0; 3];
+        p.width = 0;
+        p.height = 0;
+        p
+    };
+    bytemuck::bytes_of(&strip(a)) == bytemuck::bytes_of(&strip(b))
+        && a.features == b.features
+        && a.sample_table == b.sample_table
 }
 
 /// An AOV as 8-bit RGB, as `strahl render` writes its sibling PNGs.
