@@ -282,8 +282,9 @@ fn scripted_input_moves_the_camera_as_documented_and_c_prints_the_same_view() {
     std::fs::write(&scene, scene_text("[0.8, 0.2, 0.1]", CAMERA)).unwrap();
     let script = dir.join("input.txt");
     // A drag of a quarter of the 64-pixel width orbits 45 degrees; one wheel line
-    // dollies 10% of the way in.
-    std::fs::write(&script, "drag orbit 16 0\nwheel 1\nkey c\n").unwrap();
+    // dollies 10% of the way in. They come after the first image, so the refinement
+    // restarts on the renderer already built (new camera constants, no new upload).
+    std::fs::write(&script, "wait-spp 1\ndrag orbit 16 0\nwheel 1\nkey c\n").unwrap();
     let shot = dir.join("view.png");
     let out = view(
         &x,
