@@ -2,14 +2,15 @@
 // encoded once on the host, pixel for pixel when the film has the window's size and
 // stretched (nearest pixel) while the camera moves and the film is smaller.
 
-struct Target {
+// Must be kept in sync with `DisplayTarget` in src/view/display.rs.
+struct DisplayTarget {
     // Size of the window's surface in pixels.
     size: vec2<f32>,
     pad: vec2<f32>,
 }
 
 @group(0) @binding(0) var image: texture_2d<f32>;
-@group(0) @binding(1) var<uniform> target_size: Target;
+@group(0) @binding(1) var<uniform> target_size: DisplayTarget;
 
 // One triangle that covers the screen.
 @vertex

@@ -9,6 +9,18 @@ use std::path::Path;
 /// The display shader.
 const SHADER: &str = include_str!("../../shaders/view/display.wgsl");
 
+/// The display pass's uniform.
+///
+/// Must be kept in sync with `DisplayTarget` in `shaders/view/display.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct DisplayTarget {
+    /// Size of the window's surface in pixels.
+    pub size: [f32; 2],
+    /// Padding to 16 bytes.
+    pub pad: [f32; 2],
+}
+
 /// A window's surface and the pass that shows the film on it.
 pub struct Display {
     surface: wgpu::Surface<'static>,
@@ -87,7 +99,7 @@ impl Display {
         });
         let target = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("display target"),
-            size: 16,
+            size: size_of::<DisplayTarget>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -172,9 +184,12 @@ impl Display {
 
     /// Record the full-screen pass into `view` of `width` x `height`.
     fn draw(&self, ctx: &GpuContext, view: &wgpu::TextureView, width: u32, height: u32) {
-        let size: [f32; 4] = [width as f32, height as f32, 0.0, 0.0];
+        let target = DisplayTarget {
+            size: [width as f32, height as f32],
+            pad: [0.0; 2],
+        };
         ctx.queue
-            .write_buffer(&self.target, 0, bytemuck::cast_slice(&size));
+            .write_buffer(&self.target, 0, bytemuck::bytes_of(&target));
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -307,5 +322,51 @@ impl Display {
         .with_context(|| format!("writing {}", path.display()))?;
         file.commit()?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_display_shader_validates_and_its_uniform_matches_naga() {
+        let module = naga::front::wgsl::parse_str(SHADER).expect("parses");
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .expect("validates");
+        let (members, span) = module
+            .types
+            .iter()
+            .find_map(|(_, t)| match &t.inner {
+                naga::TypeInner::Struct { members, span }
+                    if t.name.as_deref() == Some("DisplayTarget") =>
+                {
+                    Some((members.clone(), *span))
+                }
+                _ => None,
+            })
+            .expect("a DisplayTarget struct");
+        assert_eq!(span as usize, size_of::<DisplayTarget>());
+        let fields: Vec<(String, u32)> = members
+            .iter()
+            .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+            .collect();
+        assert_eq!(
+            fields,
+            vec![
+                (
+                    "size".to_string(),
+                    std::mem::offset_of!(DisplayTarget, size) as u32
+                ),
+                (
+                    "pad".to_string(),
+                    std::mem::offset_of!(DisplayTarget, pad) as u32
+                ),
+            ]
+        );
     }
 }
