@@ -3,6 +3,7 @@
 
 pub mod file;
 pub mod gltf;
+pub mod gltf_accessor;
 pub mod gltf_material;
 pub mod mip;
 pub mod models;
