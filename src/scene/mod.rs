@@ -4,6 +4,7 @@
 mod chunks;
 pub mod file;
 pub mod gltf;
+pub mod gltf_accessor;
 pub mod gltf_material;
 pub mod limits;
 pub mod mip;
