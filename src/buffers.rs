@@ -381,7 +381,7 @@ fn fit_textures(textures: &[scene::Texture], budget: usize) -> Vec<scene::Textur
         };
         let half = largest.half_size();
         log::warn!(
-            "{}: {}x{} texture downscaled to {}x{} so that all textures fit in GPU memory",
+            "{}: {}x{} texture downscaled to {}x{} so that all textures fit in one 128 MiB texel buffer (on every backend: the CPU twin renders from the same buffers)",
             largest.source.display(),
             largest.width,
             largest.height,

@@ -37,7 +37,7 @@ pub fn read_encoded(path: &Path) -> Result<Encoded> {
             });
         }
     }
-    let image = image::open(path).map_err(|e| match e {
+    let image = crate::decode::open(path).map_err(|e| match e {
         image::ImageError::IoError(io) => Error::read(path, io),
         other => Error::Parse {
             location: crate::error::Location::file(path),
@@ -48,20 +48,32 @@ pub fn read_encoded(path: &Path) -> Result<Encoded> {
         image,
         image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)
     );
-    let rgb = image.to_rgb32f();
-    let pixels = rgb
-        .pixels()
-        .map(|p| {
-            if linear {
-                p.0.map(linear_to_srgb)
-            } else {
-                p.0.map(|c| c.clamp(0.0, 1.0))
-            }
-        })
-        .collect();
+    // 8-bit images convert texel by texel (no float copy of the whole image beside it).
+    let (width, height) = (image.width(), image.height());
+    let pixels = match image {
+        image::DynamicImage::ImageRgb8(rgb) => rgb
+            .pixels()
+            .map(|p| p.0.map(|c| c as f32 / 255.0))
+            .collect(),
+        image::DynamicImage::ImageRgba8(rgba) => rgba
+            .pixels()
+            .map(|p| [p.0[0], p.0[1], p.0[2]].map(|c| c as f32 / 255.0))
+            .collect(),
+        image => image
+            .to_rgb32f()
+            .pixels()
+            .map(|p| {
+                if linear {
+                    p.0.map(linear_to_srgb)
+                } else {
+                    p.0.map(|c| c.clamp(0.0, 1.0))
+                }
+            })
+            .collect(),
+    };
     Ok(Encoded {
-        width: rgb.width(),
-        height: rgb.height(),
+        width,
+        height,
         pixels,
     })
 }

@@ -248,6 +248,21 @@ pub fn pixel_samples(sampling: &SamplingSettings, px: u32, py: u32) -> Vec<[f32;
         .collect()
 }
 
+/// Smallest Gaussian `sigma` (in pixels) whose weights do not underflow for most
+/// samples: at a quarter pixel from the centre, exp(-d^2 / 2 sigma^2) is 0 in f32 below it.
+pub const MIN_USEFUL_SIGMA: f32 = 0.02;
+
+/// A warning for settings that render black: a Gaussian filter with a `sigma` so small
+/// that almost every sample weighs zero.
+pub fn sampling_warning(s: &SamplingSettings) -> Option<String> {
+    (s.filter == FilterKind::Gaussian && s.sigma < MIN_USEFUL_SIGMA).then(|| {
+        format!(
+            "sigma {:e} is below {MIN_USEFUL_SIGMA} pixels: the Gaussian weighs almost every sample zero, so the image comes out (nearly) black",
+            s.sigma
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -28,6 +28,14 @@ impl BackendChoice {
     /// The GPU this choice renders on: `None` for the CPU, or for `Auto` without an
     /// adapter (with a warning on standard error).
     pub fn open_gpu(self) -> Result<Option<GpuContext>> {
+        if self != BackendChoice::Cpu {
+            crate::gpu::binding_cap()
+                .and_then(|_| crate::gpu::check_backend_env())
+                .map_err(|message| Error::Argument {
+                    flag: "environment".into(),
+                    message,
+                })?;
+        }
         Ok(match self {
             BackendChoice::Cpu => None,
             BackendChoice::Gpu => Some(GpuContext::new()?),

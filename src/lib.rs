@@ -14,6 +14,7 @@ pub mod bench;
 pub mod buffers;
 pub mod bvh;
 pub mod cpu;
+pub mod decode;
 pub mod diff;
 pub mod error;
 pub mod film;

@@ -244,7 +244,10 @@ struct RenderArgs {
 fn main() -> ExitCode {
     quiet_headless_vulkan_layers();
     env_logger_init();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(&e),
+    };
     let result = match cli.command {
         Command::Render(args) => render_command(*args),
         Command::Merge(args) => merge_command(args),
@@ -261,6 +264,17 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// Print clap's message; help and version exit 0, bad usage 1 as for any bad input (2
+/// for `strahl diff`, whose errors exit 2 so that 1 can mean "over --max-rmse").
+fn usage_error(e: &clap::Error) -> ExitCode {
+    let _ = e.print();
+    if !e.use_stderr() {
+        return ExitCode::SUCCESS;
+    }
+    let diff = std::env::args().nth(1).is_some_and(|a| a == "diff");
+    ExitCode::from(if diff { 2 } else { 1 })
 }
 
 /// On a headless machine (no `XDG_RUNTIME_DIR`), Mesa's implicit device-select Vulkan
@@ -465,10 +479,24 @@ fn diff_command(args: DiffArgs) -> ExitCode {
             d.pixels
         );
         if let Some(path) = &args.diff_image {
-            let image = strahl::diff::difference_image(&a, &b, 8.0);
+            let image = image::DynamicImage::ImageRgb8(strahl::diff::difference_image(&a, &b, 8.0));
+            // By extension, as render writes: EXR and HDR hold the differences as floats.
+            let (image, format) = match image::ImageFormat::from_path(path) {
+                Ok(image::ImageFormat::Png) => (image, image::ImageFormat::Png),
+                Ok(f @ (image::ImageFormat::OpenExr | image::ImageFormat::Hdr)) => {
+                    (image::DynamicImage::ImageRgb32F(image.to_rgb32f()), f)
+                }
+                _ => {
+                    return Err(arg_error(
+                        "--diff-image",
+                        format!("{}: use a .png, .exr or .hdr file", path.display()),
+                    )
+                    .into());
+                }
+            };
             let mut file = AtomicFile::create(path)?;
             image
-                .write_to(file.writer(), image::ImageFormat::Png)
+                .write_to(file.writer(), format)
                 .with_context(|| format!("writing {}", path.display()))?;
             file.commit()?;
         }
@@ -663,6 +691,9 @@ fn render_command(args: RenderArgs) -> anyhow::Result<()> {
         scene.image.max_depth = depth as u32;
     }
     apply_sampling_flags(&args, &mut scene.sampling)?;
+    if let Some(w) = strahl::film::sampling_warning(&scene.sampling) {
+        eprintln!("warning: {w}");
+    }
     let window = match (&args.crop, &args.tile) {
         (Some(_), Some(_)) => {
             return Err(arg_error("--crop", "give --crop or --tile, not both").into());

@@ -48,6 +48,30 @@ impl Format {
     }
 }
 
+/// Longest output name kept whole in a temporary name: a legal 255-byte name plus the
+/// temporary's dot, process id and `.tmp` would not be legal.
+const TEMP_NAME_KEEP: usize = 200;
+
+/// The temporary name beside an output `name`: `.NAME.PID.tmp`, or for long names the
+/// first bytes of the name and a hash of all of it (`.NAM~HASH.PID.tmp`), within 255 bytes.
+fn temp_name(name: &str) -> String {
+    let pid = std::process::id();
+    if name.len() <= TEMP_NAME_KEEP {
+        return format!(".{name}.{pid}.tmp");
+    }
+    let mut cut = TEMP_NAME_KEEP;
+    while !name.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    let hash = {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        name.hash(&mut h);
+        h.finish()
+    };
+    format!(".{}~{hash:016x}.{pid}.tmp", &name[..cut])
+}
+
 /// A file being written: a temporary sibling that becomes `path` on [`commit`](Self::commit)
 /// and is removed if dropped before.
 pub struct AtomicFile {
@@ -74,11 +98,7 @@ impl AtomicFile {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let temp = dir.join(format!(
-            ".{}.{}.tmp",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
+        let temp = dir.join(temp_name(&name.to_string_lossy()));
         let file = File::create(&temp).map_err(|e| Error::Write {
             path: path.to_path_buf(),
             message: e.to_string(),

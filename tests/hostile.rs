@@ -312,3 +312,218 @@ fn a_mesh_error_names_the_scene_line_that_asked_for_it() {
         "{e}"
     );
 }
+
+const SPHERE: &str = "[[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\n";
+
+fn render_ok(dir: &Path, args: &[&str], envs: &[(&str, &str)]) -> String {
+    let o = strahl_bounded(dir, args, envs);
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{args:?}: {stderr}");
+    stderr
+}
+
+#[test]
+fn a_250_character_output_name_is_written() {
+    let dir = case_dir("long-name");
+    std::fs::write(dir.join("s.toml"), format!("{CAMERA}{SPHERE}")).unwrap();
+    let name = format!("{}.png", "n".repeat(246));
+    assert_eq!(name.len(), 250);
+    render_ok(
+        &dir,
+        &["render", "s.toml", "--backend", "cpu", "-o", &name],
+        &[],
+    );
+    assert!(dir.join(&name).is_file());
+    // Its AOV siblings too (whose temporaries must not clash).
+    let name = format!("{}.png", "m".repeat(236));
+    render_ok(
+        &dir,
+        &[
+            "render",
+            "s.toml",
+            "--backend",
+            "cpu",
+            "--aov",
+            "depth,normal",
+            "-o",
+            &name,
+        ],
+        &[],
+    );
+    assert!(dir.join(format!("{}.depth.png", "m".repeat(236))).is_file());
+}
+
+#[test]
+fn the_diff_image_takes_the_format_of_its_extension() {
+    let dir = case_dir("diff-image");
+    image::RgbImage::from_pixel(8, 8, image::Rgb([10, 20, 30]))
+        .save(dir.join("a.png"))
+        .unwrap();
+    image::RgbImage::from_pixel(8, 8, image::Rgb([12, 20, 30]))
+        .save(dir.join("b.png"))
+        .unwrap();
+    for (name, magic) in [
+        ("d.exr", &[0x76u8, 0x2f, 0x31, 0x01][..]),
+        ("d.png", b"\x89PNG"),
+    ] {
+        let o = strahl_bounded(&dir, &["diff", "a.png", "b.png", "--diff-image", name], &[]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(dir.join(name)).unwrap();
+        assert_eq!(&bytes[..4], magic, "{name}");
+    }
+    let d = image::open(dir.join("d.exr")).unwrap().to_rgb32f();
+    assert!(
+        (d.get_pixel(0, 0)[0] - 16.0 / 255.0).abs() < 0.01,
+        "{:?}",
+        d.get_pixel(0, 0)
+    );
+}
+
+#[test]
+fn bad_environment_values_are_errors() {
+    let dir = case_dir("environment");
+    std::fs::write(dir.join("s.toml"), format!("{CAMERA}{SPHERE}")).unwrap();
+    let args = ["render", "s.toml", "-o", "o.png"];
+    for value in ["abc", "-1", "0", "17592186044416"] {
+        let o = strahl_bounded(&dir, &args, &[("STRAHL_MAX_BINDING_MIB", value)]);
+        let e = one_error(value, &o);
+        assert!(
+            e.contains("STRAHL_MAX_BINDING_MIB") && e.contains("not a whole number of MiB"),
+            "{e}"
+        );
+    }
+    let o = strahl_bounded(&dir, &args, &[("WGPU_BACKEND", "bogus")]);
+    let e = one_error("WGPU_BACKEND", &o);
+    assert!(
+        e.contains("WGPU_BACKEND=\"bogus\": unknown backend `bogus`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_tiny_gaussian_sigma_warns() {
+    let dir = case_dir("sigma");
+    let text = format!("{CAMERA}[sampling]\nfilter = \"gaussian\"\nsigma = 1e-30\n{SPHERE}");
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    let stderr = render_ok(
+        &dir,
+        &["render", "s.toml", "--backend", "cpu", "-o", "o.png"],
+        &[],
+    );
+    assert!(
+        stderr.contains("warning: sigma 1e-30 is below 0.02 pixels"),
+        "{stderr}"
+    );
+    let stderr = render_ok(
+        &dir,
+        &[
+            "render",
+            "s.toml",
+            "--backend",
+            "cpu",
+            "--sigma",
+            "0.5",
+            "-o",
+            "o.png",
+        ],
+        &[],
+    );
+    assert!(!stderr.contains("warning"), "{stderr}");
+}
+
+#[test]
+fn small_scales_are_not_singular() {
+    let path = Path::new("s.toml");
+    for scale in ["1e-5", "1e-10", "[1e-6, 1, 1e6]"] {
+        let text = format!("{CAMERA}{SPHERE}transform = [{{ scale = {scale} }}]\n");
+        assert!(Scene::from_toml(&text, path).is_ok(), "{scale}");
+    }
+    for scale in ["0", "[1, 0, 1]", "1e-40"] {
+        let text = format!("{CAMERA}{SPHERE}transform = [{{ scale = {scale} }}]\n");
+        let e = Scene::from_toml(&text, path).unwrap_err().to_string();
+        assert!(e.contains("singular"), "{scale}: {e}");
+    }
+}
+
+#[test]
+fn usage_errors_exit_1_as_documented() {
+    let dir = case_dir("usage");
+    let o = strahl_bounded(&dir, &["render", "--no-such-flag"], &[]);
+    assert_eq!(o.status.code(), Some(1));
+    let o = strahl_bounded(&dir, &["frobnicate"], &[]);
+    assert_eq!(o.status.code(), Some(1));
+    // `strahl diff` keeps 1 for "over --max-rmse": its usage errors exit 2.
+    let o = strahl_bounded(&dir, &["diff", "--no-such-flag"], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = strahl_bounded(&dir, &["--help"], &[]);
+    assert_eq!(o.status.code(), Some(0));
+}
+
+#[test]
+fn an_11000_texel_texture_becomes_8192_and_says_why_on_the_cpu() {
+    let dir = case_dir("texture-11000");
+    image::RgbImage::from_pixel(11_000, 4, image::Rgb([200, 100, 50]))
+        .save(dir.join("wide.png"))
+        .unwrap();
+    let text = texture_scene("wide.png");
+    let scene = Scene::from_toml(&text, &dir.join("scene.toml")).unwrap();
+    assert_eq!(
+        (scene.textures[0].width, scene.textures[0].height),
+        (8192, 3)
+    );
+    std::fs::write(dir.join("scene.toml"), &text).unwrap();
+    let stderr = render_ok(
+        &dir,
+        &["render", "scene.toml", "--backend", "cpu", "-o", "o.png"],
+        &[],
+    );
+    assert!(stderr.contains("downscaled to 8192x3"), "{stderr}");
+    assert!(!stderr.contains("GPU memory"), "{stderr}");
+}
+
+/// A 16384 x 16384 RGB PNG (768 MiB decoded, over the image library's default 512 MiB),
+/// written once for the tests that need it.
+fn png_16384() -> &'static Path {
+    static PNG: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PNG.get_or_init(|| {
+        use image::ImageEncoder;
+        let side = 16_384u32;
+        let path = common::output_dir().join("hostile").join("side16384.png");
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        let mut rgb = vec![0u8; (side * side * 3) as usize];
+        for (i, row) in rgb.chunks_mut(side as usize * 3).enumerate() {
+            row.iter_mut().for_each(|b| *b = (i / 64) as u8);
+        }
+        let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+        image::codecs::png::PngEncoder::new_with_quality(
+            file,
+            image::codecs::png::CompressionType::Fast,
+            image::codecs::png::FilterType::NoFilter,
+        )
+        .write_image(&rgb, side, side, image::ExtendedColorType::Rgb8)
+        .unwrap();
+        path
+    })
+}
+
+#[test]
+fn images_of_16384_squared_are_decoded() {
+    let png = png_16384();
+    // strahl diff reads two of them (the same file twice: identical).
+    let dir = case_dir("diff-16384");
+    let o = strahl_bounded(
+        &dir,
+        &["diff", png.to_str().unwrap(), png.to_str().unwrap()],
+        &[],
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.starts_with("rmse 0.000000") && stdout.contains("of 268435456 pixels"),
+        "{stdout}"
+    );
+    // As a texture: downscaled to 8192 a side, as documented.
+    let texture =
+        strahl::scene::Texture::load(png, true, &strahl::error::Location::file("s.toml")).unwrap();
+    assert_eq!((texture.width, texture.height), (8192, 8192));
+}

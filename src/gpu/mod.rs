@@ -221,10 +221,7 @@ impl GpuContext {
     /// Largest storage buffer binding, in bytes: the device's limit, or less when
     /// `STRAHL_MAX_BINDING_MIB` asks for less (to try out how a scene fits smaller GPUs).
     pub fn max_binding(&self) -> u64 {
-        let cap = std::env::var("STRAHL_MAX_BINDING_MIB")
-            .ok()
-            .and_then(|v| v.trim().parse::<u64>().ok())
-            .map_or(u64::MAX, |mib| mib << 20);
+        let cap = binding_cap().ok().flatten().unwrap_or(u64::MAX);
         self.device_max_binding().min(cap)
     }
 
@@ -234,5 +231,37 @@ impl GpuContext {
         limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size)
+    }
+}
+
+/// The binding cap `STRAHL_MAX_BINDING_MIB` asks for, in bytes (`None` when unset), or
+/// why its value is not a whole number of MiB from 1 to 1048576.
+pub fn binding_cap() -> std::result::Result<Option<u64>, String> {
+    let Ok(value) = std::env::var("STRAHL_MAX_BINDING_MIB") else {
+        return Ok(None);
+    };
+    match value.trim().parse::<u64>() {
+        Ok(mib @ 1..=1_048_576) => Ok(Some(mib << 20)),
+        _ => Err(format!(
+            "STRAHL_MAX_BINDING_MIB={value:?} is not a whole number of MiB from 1 to 1048576"
+        )),
+    }
+}
+
+/// Why `WGPU_BACKEND`, when set, is not a comma list of backends wgpu knows (wgpu itself
+/// would ignore unknown names and report that no adapter was found).
+pub fn check_backend_env() -> std::result::Result<(), String> {
+    const KNOWN: [&str; 11] = [
+        "vulkan", "vk", "dx12", "d3d12", "metal", "mtl", "opengl", "gles", "gl", "webgpu", "noop",
+    ];
+    let Ok(value) = std::env::var("WGPU_BACKEND") else {
+        return Ok(());
+    };
+    let lower = value.to_lowercase();
+    match lower.split(',').map(str::trim).find(|b| !KNOWN.contains(b)) {
+        None => Ok(()),
+        Some(bad) => Err(format!(
+            "WGPU_BACKEND={value:?}: unknown backend `{bad}` (use vulkan, metal, dx12, gl, webgpu or noop, comma-separated)"
+        )),
     }
 }

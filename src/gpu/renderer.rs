@@ -68,9 +68,10 @@ impl<'a> GpuRenderer<'a> {
         let storage = |label: &str, data: &[u8]| -> Result<wgpu::Buffer> {
             if data.len() as u64 > max_binding {
                 return Err(Error::Gpu(format!(
-                    "the scene's {label} need {} MiB, over this device's {} MiB binding limit",
-                    data.len() >> 20,
-                    max_binding >> 20
+                    "the scene's {label} need {} bytes, over this device's binding limit of {} bytes ({})",
+                    data.len(),
+                    max_binding,
+                    crate::scene::limits::size_text(max_binding)
                 )));
             }
             Ok(

@@ -34,11 +34,12 @@ impl Texture {
                 field: "texture".into(),
                 message: format!("cannot read {}: {e}", path.display()),
             })?;
-        let image = image::load_from_memory(&bytes).map_err(|e| Error::Invalid {
-            location: referenced_from.clone(),
-            field: "texture".into(),
-            message: format!("{} is not a readable image: {e}", path.display()),
-        })?;
+        let image =
+            crate::decode::decode(std::io::Cursor::new(&bytes)).map_err(|e| Error::Invalid {
+                location: referenced_from.clone(),
+                field: "texture".into(),
+                message: format!("{} is not a readable image: {e}", path.display()),
+            })?;
         let mut image = image.to_rgba8();
         if image.width() == 0 || image.height() == 0 {
             return Err(Error::invalid(
@@ -48,9 +49,18 @@ impl Texture {
             ));
         }
         if image.width() > MAX_TEXTURE_SIDE || image.height() > MAX_TEXTURE_SIDE {
-            let scale = MAX_TEXTURE_SIDE as f64 / image.width().max(image.height()) as f64;
-            let w = ((image.width() as f64 * scale) as u32).max(1);
-            let h = ((image.height() as f64 * scale) as u32).max(1);
+            // The longer side becomes MAX_TEXTURE_SIDE exactly; the other keeps the ratio.
+            let (long, short) = (
+                image.width().max(image.height()),
+                image.width().min(image.height()),
+            );
+            let scaled =
+                ((short as f64 * MAX_TEXTURE_SIDE as f64 / long as f64).round() as u32).max(1);
+            let (w, h) = if image.width() >= image.height() {
+                (MAX_TEXTURE_SIDE, scaled)
+            } else {
+                (scaled, MAX_TEXTURE_SIDE)
+            };
             log::warn!(
                 "{}: {}x{} texture downscaled to {w}x{h}",
                 path.display(),

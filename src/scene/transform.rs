@@ -36,9 +36,16 @@ pub fn is_affine(m: &Mat4) -> bool {
 }
 
 /// Whether the matrix can be inverted with a usable result.
+///
+/// Scale-independent: the determinant is measured against the lengths of the columns
+/// (in f64), so a uniform scale of 1e-5 is fine and only (nearly) flat maps are refused;
+/// the f32 inverse must be finite.
 pub fn is_invertible(m: &Mat4) -> bool {
-    let det = Mat3::from_mat4(*m).determinant();
-    det.is_finite() && det.abs() > 1e-12
+    let a = Mat3::from_mat4(*m).as_dmat3();
+    let det = a.determinant();
+    let size = a.x_axis.length() * a.y_axis.length() * a.z_axis.length();
+    let conditioned = det.is_finite() && size > 0.0 && det.abs() > 1e-9 * size;
+    conditioned && m.inverse().is_finite()
 }
 
 /// Map a point by an affine matrix.
