@@ -384,7 +384,7 @@ fn bad_environment_values_are_errors() {
     let dir = case_dir("environment");
     std::fs::write(dir.join("s.toml"), format!("{CAMERA}{SPHERE}")).unwrap();
     let args = ["render", "s.toml", "-o", "o.png"];
-    for value in ["abc", "-1", "0", "17592186044416"] {
+    for value in ["abc", "-1", "17592186044416"] {
         let o = strahl_bounded(&dir, &args, &[("STRAHL_MAX_BINDING_MIB", value)]);
         let e = one_error(value, &o);
         assert!(

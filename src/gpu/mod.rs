@@ -235,15 +235,15 @@ impl GpuContext {
 }
 
 /// The binding cap `STRAHL_MAX_BINDING_MIB` asks for, in bytes (`None` when unset), or
-/// why its value is not a whole number of MiB from 1 to 1048576.
+/// why its value is not a whole number of MiB from 0 to 1048576.
 pub fn binding_cap() -> std::result::Result<Option<u64>, String> {
     let Ok(value) = std::env::var("STRAHL_MAX_BINDING_MIB") else {
         return Ok(None);
     };
     match value.trim().parse::<u64>() {
-        Ok(mib @ 1..=1_048_576) => Ok(Some(mib << 20)),
+        Ok(mib @ 0..=1_048_576) => Ok(Some(mib << 20)),
         _ => Err(format!(
-            "STRAHL_MAX_BINDING_MIB={value:?} is not a whole number of MiB from 1 to 1048576"
+            "STRAHL_MAX_BINDING_MIB={value:?} is not a whole number of MiB from 0 to 1048576"
         )),
     }
 }
