@@ -29,12 +29,21 @@ impl BackendChoice {
     /// The GPU this choice renders on: `None` for the CPU, or for `Auto` without an
     /// adapter (with a warning on standard error).
     pub fn open_gpu(self) -> Result<Option<GpuContext>> {
+        if self != BackendChoice::Cpu {
+            crate::gpu::binding_cap()
+                .and_then(|_| crate::gpu::check_backend_env())
+                .map_err(|message| Error::Argument {
+                    flag: "environment".into(),
+                    message,
+                })?;
+        }
         Ok(match self {
             BackendChoice::Cpu => None,
             BackendChoice::Gpu => Some(GpuContext::new()?),
             // A bad STRAHL_SHADER_DIR is the user's mistake, not a missing GPU: it is an
             // error before any fallback.
             BackendChoice::Auto => match GpuContext::open(ShaderDir::from_env()?) {
+                Ok(ctx) if auto_prefers_cpu(&ctx) => None,
                 Ok(ctx) => Some(ctx),
                 Err(e) => {
                     eprintln!("warning: {e}; rendering on the CPU");
@@ -43,6 +52,15 @@ impl BackendChoice {
             },
         })
     }
+}
+
+/// Whether `--backend auto` renders on the CPU twin although an adapter opened: on a CPU
+/// adapter (lavapipe), where the twin measured faster on every example scene and on the
+/// benchmark scene on AMD (docs/performance.md, 2026-12-17) and pays no shader compile.
+/// `STRAHL_AUTO_GPU=1` keeps the adapter (for measuring it, and for testing the fallback).
+pub fn auto_prefers_cpu(ctx: &GpuContext) -> bool {
+    ctx.info.device_type == wgpu::DeviceType::Cpu
+        && std::env::var("STRAHL_AUTO_GPU").map_or(true, |v| v.trim() != "1")
 }
 
 /// Everything a render needs, with every command-line override applied.

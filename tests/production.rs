@@ -542,6 +542,8 @@ fn gpu_failures_are_clear_and_auto_falls_back_to_the_cpu() {
                 s(&out),
             ])
             .env("STRAHL_MAX_BINDING_MIB", "0")
+            // On lavapipe auto would pick the CPU twin before trying the GPU at all.
+            .env("STRAHL_AUTO_GPU", "1")
             .current_dir(common::root())
             .output()
             .unwrap()
