@@ -403,7 +403,10 @@ fn bad_environment_values_are_errors() {
 #[test]
 fn a_tiny_gaussian_sigma_warns() {
     let dir = case_dir("sigma");
-    let text = format!("{CAMERA}[sampling]\nfilter = \"gaussian\"\nsigma = 1e-30\n{SPHERE}");
+    // A light, so that the only warning left to expect is sigma's.
+    let text = format!(
+        "{CAMERA}[sampling]\nfilter = \"gaussian\"\nsigma = 1e-30\n{SPHERE}[[lights]]\ntype = \"point\"\nposition = [0, 3, 3]\ncolor = [1, 1, 1]\n"
+    );
     std::fs::write(dir.join("s.toml"), text).unwrap();
     let stderr = render_ok(
         &dir,
