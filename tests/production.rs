@@ -7,33 +7,14 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn strahl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(args)
-        .current_dir(common::root())
-        .output()
-        .unwrap()
-}
+use common::{s, strahl};
 
 fn ok(args: &[&str]) -> Output {
-    let out = strahl(args);
-    assert!(
-        out.status.success(),
-        "strahl {args:?}:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    common::strahl_ok(args)
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = common::output_dir().join("production").join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    common::fresh_dir("production", name)
 }
 
 /// An EXR's channels by name, its data window (x, y, w, h) and display size.

@@ -16,6 +16,39 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Run the `strahl` binary from the repository root.
+pub fn strahl(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+/// Run the `strahl` binary and require success (its stderr in the failure message).
+pub fn strahl_ok(args: &[&str]) -> std::process::Output {
+    let out = strahl(args);
+    assert!(
+        out.status.success(),
+        "strahl {args:?}:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// A fresh, empty folder `group/name` under the test output folder.
+pub fn fresh_dir(group: &str, name: &str) -> PathBuf {
+    let d = output_dir().join(group).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A path as `&str` (the tests' paths are UTF-8).
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
 /// The GPU shared by a test binary, or `None` (with the reason printed) when there is
 /// none. With `CI=true` a missing adapter fails the test instead.
 pub fn gpu() -> Option<&'static GpuContext> {
