@@ -158,7 +158,7 @@ pub fn meshes() -> Vec<ObjText> {
 /// Value noise in [0, 1] on an integer lattice of period `period` (tiles seamlessly).
 fn lattice(x: i64, y: i64, period: i64, seed: u32) -> f32 {
     let (x, y) = (x.rem_euclid(period) as u32, y.rem_euclid(period) as u32);
-    crate::cpu::rng::unit_float(crate::cpu::rng::hash3(x, y, seed))
+    crate::rng::unit_float(crate::rng::hash3(x, y, seed))
 }
 
 /// Smooth, tileable value noise at (x, y) in lattice units.
@@ -250,7 +250,7 @@ fn brick_field(u: f32, v: f32) -> (f32, u32) {
 pub fn bricks() -> TextureImage {
     image_from("bricks.png", 512, 512, |u, v| {
         let (brick, id) = brick_field(u, v);
-        let tint = crate::cpu::rng::unit_float(crate::cpu::rng::pcg_hash(id + 17)) * 0.25;
+        let tint = crate::rng::unit_float(crate::rng::pcg_hash(id + 17)) * 0.25;
         let grain = fbm(u, v, 32, 3, 5) * 0.25;
         let red = [
             0.55 + tint - grain * 0.5,
@@ -290,7 +290,7 @@ pub fn tiles() -> TextureImage {
     image_from("tiles.png", 512, 512, |u, v| {
         let (tile, _, id) = tile_field(u, v);
         let vein = (fbm(u, v, 8, 5, 11) * 12.0 + u * 6.0).sin().abs().powf(0.3);
-        let light = crate::cpu::rng::unit_float(crate::cpu::rng::pcg_hash(id)) * 0.1;
+        let light = crate::rng::unit_float(crate::rng::pcg_hash(id)) * 0.1;
         let stone = mix3(
             [0.55, 0.52, 0.48],
             [0.85 + light, 0.82 + light, 0.76 + light],

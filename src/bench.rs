@@ -158,7 +158,7 @@ fn gpu_renderer<'a>(
     ctx.pipelines(
         &p.frame.features,
         &crate::gpu::split::SplitLayout::for_buffers(&p.buffers, ctx.max_binding()),
-    );
+    )?;
     let pipeline_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let (r, o) = GpuRenderer::new(ctx, &p.buffers, &p.frame, options)?;

@@ -95,6 +95,9 @@ pub enum Error {
     /// No GPU adapter or device could be used, or the GPU failed.
     #[error("GPU: {0}")]
     Gpu(String),
+    /// The render was cancelled ([`crate::Cancel`]).
+    #[error("cancelled")]
+    Cancelled,
 }
 
 impl Error {

@@ -188,7 +188,7 @@ pub fn sample_table(sampling: &SamplingSettings) -> (Vec<[f32; 2]>, u32, u32) {
     for k in 0..POISSON_PATTERNS {
         table.extend(poisson_pattern(
             points,
-            crate::cpu::rng::hash3(k, sampling.seed, 0x5bd1e995),
+            crate::rng::hash3(k, sampling.seed, 0x5bd1e995),
         ));
     }
     (table, points, POISSON_PATTERNS)
@@ -198,7 +198,7 @@ pub fn sample_table(sampling: &SamplingSettings) -> (Vec<[f32; 2]>, u32, u32) {
 /// throwing: the distance starts at 0.75 of the densest packing's and shrinks by 10%
 /// whenever 1000 darts in a row miss.
 pub fn poisson_pattern(n: u32, seed: u32) -> Vec<[f32; 2]> {
-    use crate::cpu::rng::{pcg_hash, unit_float};
+    use crate::rng::{pcg_hash, unit_float};
     let n = n.max(1) as usize;
     // Densest packing (hexagonal) of n discs in the unit square: r = sqrt(2 / (sqrt(3) n)).
     let mut radius = 0.75 * (2.0 / (3f32.sqrt() * n as f32)).sqrt();
@@ -229,25 +229,6 @@ pub fn poisson_pattern(n: u32, seed: u32) -> Vec<[f32; 2]> {
     points
 }
 
-/// The positions in [0, 1)² of every sample of pixel (px, py) under `sampling` (what the
-/// trace stage uses, for figures and tests).
-pub fn pixel_samples(sampling: &SamplingSettings, px: u32, py: u32) -> Vec<[f32; 2]> {
-    let (table, points, patterns) = sample_table(sampling);
-    let params = crate::types::Params {
-        spp: sampling.spp,
-        sampler_kind: sampling.sampler as u32,
-        seed: sampling.seed,
-        halton_bases: sampling.halton_bases,
-        table_points: points,
-        table_patterns: patterns,
-        strata: strata(sampling.spp),
-        ..Default::default()
-    };
-    (0..sampling.spp)
-        .map(|i| crate::cpu::sampling::sample_offset_with(&params, &table, px, py, i).to_array())
-        .collect()
-}
-
 /// Smallest Gaussian `sigma` (in pixels) whose weights do not underflow for most
 /// samples: at a quarter pixel from the centre, exp(-d^2 / 2 sigma^2) is 0 in f32 below it.
 pub const MIN_USEFUL_SIGMA: f32 = 0.02;
@@ -263,127 +244,34 @@ pub fn sampling_warning(s: &SamplingSettings) -> Option<String> {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// Which AOVs to write.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Aovs {
+    /// Distance along the camera ray to the first hit.
+    pub depth: bool,
+    /// Shading normal of the first hit.
+    pub normal: bool,
+    /// Diffuse colour (times texture) of the first hit.
+    pub albedo: bool,
+}
 
-    fn settings(sampler: SamplerKind, spp: u32) -> SamplingSettings {
-        SamplingSettings {
-            sampler,
-            spp,
-            ..Default::default()
-        }
-    }
-
-    #[test]
-    fn every_sampler_stays_inside_the_pixel() {
-        for sampler in SamplerKind::ALL {
-            for spp in [1, 2, 5, 16, 300] {
-                for p in pixel_samples(&settings(sampler, spp), 7, 3) {
-                    assert!(
-                        p.iter().all(|c| (0.0..1.0).contains(c)),
-                        "{sampler:?} {spp}: {p:?}"
-                    );
-                }
+impl Aovs {
+    /// Parse `depth,normal,albedo` (any subset, any order).
+    pub fn parse(list: &str) -> std::result::Result<Self, String> {
+        let mut a = Aovs::default();
+        for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name {
+                "depth" => a.depth = true,
+                "normal" => a.normal = true,
+                "albedo" => a.albedo = true,
+                other => return Err(format!("unknown AOV `{other}` (depth, normal, albedo)")),
             }
         }
+        Ok(a)
     }
 
-    #[test]
-    fn strata_each_receive_a_sample() {
-        for spp in [1, 2, 4, 8, 9, 16, 32, 64, 10, 7, 13] {
-            let [nx, ny] = strata(spp);
-            assert!(nx * ny >= spp && nx * (ny - 1) < spp, "{spp}: {nx}x{ny}");
-            if [2, 8, 32].contains(&spp) {
-                assert_eq!(nx * ny, spp, "{spp}: an exact 2:1 grid");
-            }
-            let mut hit = vec![0; (nx * ny) as usize];
-            for p in pixel_samples(&settings(SamplerKind::Stratified, spp), 1, 2) {
-                let (i, j) = ((p[0] * nx as f32) as u32, (p[1] * ny as f32) as u32);
-                hit[(j * nx + i) as usize] += 1;
-            }
-            assert_eq!(
-                hit.iter().filter(|&&h| h == 1).count(),
-                spp as usize,
-                "{spp}: {hit:?}"
-            );
-        }
-    }
-
-    #[test]
-    fn poisson_points_keep_their_distance() {
-        let n = 64;
-        let pts = poisson_pattern(n, 9);
-        let r = 0.75 * (2.0 / (3f32.sqrt() * n as f32)).sqrt();
-        for (i, a) in pts.iter().enumerate() {
-            for b in &pts[i + 1..] {
-                let dx = (a[0] - b[0]).abs().min(1.0 - (a[0] - b[0]).abs());
-                let dy = (a[1] - b[1]).abs().min(1.0 - (a[1] - b[1]).abs());
-                assert!((dx * dx + dy * dy).sqrt() >= r * 0.9f32.powi(3));
-            }
-        }
-        // Random points come much closer than that.
-        let random = pixel_samples(&settings(SamplerKind::Random, 64), 0, 0);
-        let closest = (0..64)
-            .flat_map(|i| (i + 1..64).map(move |j| (i, j)))
-            .map(|(i, j)| {
-                ((random[i][0] - random[j][0]).powi(2) + (random[i][1] - random[j][1]).powi(2))
-                    .sqrt()
-            })
-            .fold(f32::INFINITY, f32::min);
-        assert!(closest < r * 0.5);
-    }
-
-    #[test]
-    fn halton_and_sobol_fill_every_row_and_column_of_a_grid() {
-        // 16 Halton (base 2, 2x2 bases give 16 = 2^4 elementary intervals) and Sobol
-        // points: their projections on each axis fall one per 1/16 interval.
-        for sampler in [SamplerKind::Sobol] {
-            let pts = pixel_samples(&settings(sampler, 16), 3, 4);
-            for axis in 0..2 {
-                let mut seen = [0; 16];
-                for p in &pts {
-                    seen[(p[axis] * 16.0) as usize] += 1;
-                }
-                assert!(
-                    seen.iter().all(|&s| s == 1),
-                    "{sampler:?} axis {axis}: {seen:?}"
-                );
-            }
-        }
-        // Halton base 2 in x (before the per-pixel shift, which moves but keeps the
-        // spacing on the torus): the gaps between sorted x values are all 1/16.
-        let mut xs: Vec<f32> = pixel_samples(&settings(SamplerKind::Halton, 16), 5, 5)
-            .iter()
-            .map(|p| p[0])
-            .collect();
-        xs.sort_by(f32::total_cmp);
-        for w in xs.windows(2) {
-            assert!((w[1] - w[0] - 1.0 / 16.0).abs() < 1e-5, "{xs:?}");
-        }
-    }
-
-    #[test]
-    fn pixels_get_different_patterns() {
-        for sampler in [
-            SamplerKind::Random,
-            SamplerKind::Stratified,
-            SamplerKind::Poisson,
-            SamplerKind::Halton,
-            SamplerKind::Sobol,
-        ] {
-            let a = pixel_samples(&settings(sampler, 8), 0, 0);
-            let b = pixel_samples(&settings(sampler, 8), 1, 0);
-            assert_ne!(a, b, "{sampler:?}");
-            let c = pixel_samples(
-                &SamplingSettings {
-                    seed: 5,
-                    ..settings(sampler, 8)
-                },
-                0,
-                0,
-            );
-            assert_ne!(a, c, "{sampler:?} ignores the seed");
-        }
+    /// Whether any is on.
+    pub fn any(&self) -> bool {
+        self.depth || self.normal || self.albedo
     }
 }

@@ -11,15 +11,113 @@
 //! * `strahl.image` (`WxH`), `strahl.window` (`x,y,w,h`), `strahl.samples` (`first+count`),
 //!   `strahl.sampler` and `strahl.seed`, in words, for the messages.
 //!
-//! The channels themselves are written by [`crate::output`]'s EXR writer (streamed by bands).
+//! [`channels`] is the one list of EXR channels, for films and for plain EXR images:
+//! [`crate::output`]'s streaming writer writes them and [`read_film`] reads them back.
 
 use crate::buffers::SceneBuffers;
 use crate::error::{Error, Result};
-use crate::output::Aovs;
-use crate::render::{Film, Frame, Window};
+use crate::film::Aovs;
+use crate::frame::Frame;
+use crate::tile::{Film, Window};
 use crate::types::{AovPixel, FilmPixel};
 use exr::meta::attribute::{AttributeValue, Text};
 use std::path::{Path, PathBuf};
+
+/// What an EXR channel holds of a pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channel {
+    /// Red, green or blue (0, 1, 2): sums in a film, normalised in an image.
+    Color(usize),
+    /// The filter weight sum (films only).
+    Weight,
+    /// Distance to the first hit.
+    Depth,
+    /// The weight of the samples that hit something (films only).
+    HitWeight,
+    /// The shading normal's x, y or z.
+    Normal(usize),
+    /// The albedo's red, green or blue.
+    Albedo(usize),
+}
+
+impl Channel {
+    /// The channel's value for a pixel: the sums as they are (`raw`, films) or normalised.
+    pub fn get(self, p: &FilmPixel, a: &AovPixel, raw: bool) -> f32 {
+        let color = [p.r, p.g, p.b];
+        let normal = [a.normal_x, a.normal_y, a.normal_z];
+        let albedo = [a.albedo_r, a.albedo_g, a.albedo_b];
+        if raw {
+            return match self {
+                Self::Color(i) => color[i],
+                Self::Weight => p.weight,
+                Self::Depth => a.depth,
+                Self::HitWeight => a.hit_weight,
+                Self::Normal(i) => normal[i],
+                Self::Albedo(i) => albedo[i],
+            };
+        }
+        let (depth, normal, albedo) = a.resolve(p.weight);
+        match self {
+            Self::Color(i) if p.weight != 0.0 => color[i] / p.weight,
+            Self::Color(_) => 0.0,
+            Self::Weight => p.weight,
+            Self::Depth => depth,
+            Self::HitWeight => a.hit_weight,
+            Self::Normal(i) => normal[i],
+            Self::Albedo(i) => albedo[i],
+        }
+    }
+
+    /// Store a film's raw value of this channel in a pixel (the inverse of `get(.., true)`).
+    pub fn set(self, p: &mut FilmPixel, a: &mut AovPixel, v: f32) {
+        match self {
+            Self::Color(0) => p.r = v,
+            Self::Color(1) => p.g = v,
+            Self::Color(_) => p.b = v,
+            Self::Weight => p.weight = v,
+            Self::Depth => a.depth = v,
+            Self::HitWeight => a.hit_weight = v,
+            Self::Normal(0) => a.normal_x = v,
+            Self::Normal(1) => a.normal_y = v,
+            Self::Normal(_) => a.normal_z = v,
+            Self::Albedo(0) => a.albedo_r = v,
+            Self::Albedo(1) => a.albedo_g = v,
+            Self::Albedo(_) => a.albedo_b = v,
+        }
+    }
+}
+
+/// The EXR channels of an image (`film`: a film, with its weights) with the given AOVs,
+/// sorted by name as EXR requires.
+pub fn channels(film: bool, aovs: Aovs) -> Vec<(&'static str, Channel)> {
+    use Channel::*;
+    let mut list = vec![("R", Color(0)), ("G", Color(1)), ("B", Color(2))];
+    if film {
+        list.push(("W", Weight));
+    }
+    if aovs.depth {
+        list.push(("depth.Z", Depth));
+        if film {
+            list.push(("depth.W", HitWeight));
+        }
+    }
+    if aovs.normal {
+        list.extend([
+            ("normal.X", Normal(0)),
+            ("normal.Y", Normal(1)),
+            ("normal.Z", Normal(2)),
+        ]);
+    }
+    if aovs.albedo {
+        list.extend([
+            ("albedo.R", Albedo(0)),
+            ("albedo.G", Albedo(1)),
+            ("albedo.B", Albedo(2)),
+        ]);
+    }
+    list.sort_by_key(|c| c.0);
+    list
+}
 
 /// The attribute that marks a film EXR, and its value.
 pub const FILM_MARK: (&str, &str) = ("strahl", "film");
@@ -248,38 +346,26 @@ pub fn read_film(path: &Path) -> Result<FilmFile> {
             .find(|c| c.name.to_string() == name)
             .map(|c| c.sample_data.values_as_f32().collect())
     };
-    let need = |name: &str| channel(name).ok_or_else(|| bad(path, format!("no `{name}` channel")));
-    let (r, g, b, weight) = (need("R")?, need("G")?, need("B")?, need("W")?);
+    for name in ["R", "G", "B", "W"] {
+        if channel(name).is_none() {
+            return Err(bad(path, format!("no `{name}` channel")));
+        }
+    }
     let aovs = Aovs {
         depth: channel("depth.Z").is_some(),
         normal: channel("normal.X").is_some(),
         albedo: channel("albedo.R").is_some(),
     };
     let mut film = Film::new(window, aovs.any());
-    for k in 0..film.pixels.len() {
-        film.pixels[k] = FilmPixel {
-            r: r[k],
-            g: g[k],
-            b: b[k],
-            weight: weight[k],
+    let mut scratch = AovPixel::default();
+    for (name, kind) in channels(true, aovs) {
+        // AOV channels a film lacks (an older writer's) read as zero.
+        let Some(values) = channel(name) else {
+            continue;
         };
-    }
-    if aovs.any() {
-        let get = |name: &str| channel(name).unwrap_or_else(|| vec![0.0; film.pixels.len()]);
-        let (dz, dw) = (get("depth.Z"), get("depth.W"));
-        let (nx, ny, nz) = (get("normal.X"), get("normal.Y"), get("normal.Z"));
-        let (ar, ag, ab) = (get("albedo.R"), get("albedo.G"), get("albedo.B"));
-        for (k, a) in film.aovs.iter_mut().enumerate() {
-            *a = AovPixel {
-                depth: dz[k],
-                hit_weight: dw[k],
-                normal_x: nx[k],
-                normal_y: ny[k],
-                normal_z: nz[k],
-                albedo_r: ar[k],
-                albedo_g: ag[k],
-                albedo_b: ab[k],
-            };
+        for (k, v) in values.into_iter().enumerate().take(film.pixels.len()) {
+            let aov = film.aovs.get_mut(k).unwrap_or(&mut scratch);
+            kind.set(&mut film.pixels[k], aov, v);
         }
     }
     Ok(FilmFile {

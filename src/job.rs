@@ -2,6 +2,7 @@
 //! tile), sample range, AOVs, time budget and output, on the GPU or the CPU.
 
 use crate::buffers::{AccelOptions, SceneBuffers};
+use crate::cpu::CpuRenderer;
 use crate::cpu::Traversal;
 use crate::error::{Error, Result};
 use crate::film_exr::FilmIdentity;
@@ -9,8 +10,9 @@ use crate::gpu::shaders::ShaderDir;
 use crate::gpu::{GpuContext, GpuRenderer};
 use crate::output::{Aovs, ImageWriter, OutputSpec};
 use crate::progress::{Progress, ProgressMode};
-use crate::render::{self, CpuRenderer, Job, RenderOptions, RenderStats, TileRenderer, Window};
+use crate::render::{self, Job};
 use crate::scene::Scene;
+use crate::tile::{RenderOptions, RenderStats, TileRenderer, Window};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -143,7 +145,7 @@ pub fn run(request: &RenderRequest) -> Result<Summary> {
     let buffers = SceneBuffers::build(&request.scene, &request.accel)?;
     let build_seconds = build_start.elapsed().as_secs_f64();
     let scene = &request.scene;
-    let frame = render::frame_with_aovs(
+    let frame = crate::frame::frame_with_aovs(
         scene,
         &buffers,
         scene.image.width,
@@ -173,8 +175,9 @@ pub fn run(request: &RenderRequest) -> Result<Summary> {
     let slow = gpu
         .as_ref()
         .is_none_or(|ctx| ctx.info.device_type == wgpu::DeviceType::Cpu);
-    if options.tile_size == render::AUTO_TILE && slow && request.progress.shown() {
-        options.tile_size = render::progress_tile(options.batch_spp.min(scene.sampling.spp.max(1)));
+    if options.tile_size == crate::tile::AUTO_TILE && slow && request.progress.shown() {
+        options.tile_size =
+            crate::tile::progress_tile(options.batch_spp.min(scene.sampling.spp.max(1)));
     }
     let (summary, writer) = match &gpu {
         Some(ctx) => {

@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 pub use crate::film_exr::{FilmFile, read_film};
 use crate::film_exr::{FilmIdentity, bad};
 use crate::output::Aovs;
-use crate::render::{Film, Window};
+use crate::tile::{Film, TileFilm, Window};
 use std::path::Path;
 
 /// The most distinct sample ranges a merge takes.
@@ -181,7 +181,7 @@ pub fn merge(files: &[FilmFile]) -> Result<(u32, u32, Film, Aovs)> {
     let window = Window::full(width, height);
     let mut film = Film::new(window, aovs.any());
     for f in files {
-        let tile = crate::render::TileFilm {
+        let tile = TileFilm {
             pixels: f.film.pixels.clone(),
             aovs: f.film.aovs.clone(),
         };

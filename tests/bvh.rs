@@ -15,8 +15,8 @@ use strahl::scene::Scene;
 struct Rng(u32);
 impl Rng {
     fn next(&mut self) -> f32 {
-        self.0 = strahl::cpu::rng::pcg_hash(self.0);
-        strahl::cpu::rng::unit_float(self.0)
+        self.0 = strahl::rng::pcg_hash(self.0);
+        strahl::rng::unit_float(self.0)
     }
     fn vec(&mut self) -> Vec3 {
         Vec3::new(self.next(), self.next(), self.next())

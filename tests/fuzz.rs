@@ -29,7 +29,7 @@ fn watchdog(limit: Duration) -> std::sync::mpsc::Sender<()> {
 struct Rng(u32);
 impl Rng {
     fn next(&mut self) -> u32 {
-        self.0 = strahl::cpu::rng::pcg_hash(self.0 ^ 0x9e37_79b9);
+        self.0 = strahl::rng::pcg_hash(self.0 ^ 0x9e37_79b9);
         self.0
     }
     fn below(&mut self, n: usize) -> usize {

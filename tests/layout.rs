@@ -70,47 +70,139 @@ fn bvh_nodes_are_32_bytes() {
     assert_eq!(size_of::<BvhNode>(), 32);
 }
 
+/// A WGSL module-scope constant or override default as naga evaluates it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Value {
+    U32(u32),
+    F32(f32),
+    Bool(bool),
+}
+
+fn literal(module: &naga::Module, init: naga::Handle<naga::Expression>) -> Option<Value> {
+    match module.global_expressions[init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => Some(Value::U32(v)),
+        naga::Expression::Literal(naga::Literal::F32(v)) => Some(Value::F32(v)),
+        naga::Expression::Literal(naga::Literal::Bool(v)) => Some(Value::Bool(v)),
+        _ => None,
+    }
+}
+
+/// Every named module-scope constant of every stage (both forms of the trace stage).
+fn wgsl_constants() -> std::collections::BTreeMap<String, Value> {
+    let split = strahl::gpu::split::SplitLayout::unsplit();
+    let mut out = std::collections::BTreeMap::new();
+    for stage in STAGES {
+        for packets in [false, true] {
+            let module = stage.validate_from(&split, packets, None).unwrap();
+            for (_, c) in module.constants.iter() {
+                let Some(name) = c.name.clone() else { continue };
+                let value = literal(&module, c.init)
+                    .unwrap_or_else(|| panic!("{name}: not a literal in {}", stage.name));
+                out.insert(name, value);
+            }
+        }
+    }
+    out
+}
+
 #[test]
 fn wgsl_constants_match_rust() {
-    let source = STAGES[0].source();
-    let constants: [(&str, u32); 19] = [
-        ("NO_VERTEX", NO_VERTEX),
-        ("NO_MATERIAL", NO_MATERIAL),
-        ("NO_TEXTURE", NO_TEXTURE),
-        ("OBJECT_MESH", OBJECT_MESH),
-        ("OBJECT_SPHERE", OBJECT_SPHERE),
-        ("OBJECT_CYLINDER", OBJECT_CYLINDER),
-        ("OBJECT_QUAD", OBJECT_QUAD),
-        ("OBJECT_PLANE", OBJECT_PLANE),
-        ("OBJECT_FLAG_CAPS", OBJECT_FLAG_CAPS),
-        ("LIGHT_POINT", LIGHT_POINT),
-        ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
-        ("LIGHT_SPOT", LIGHT_SPOT),
-        ("MATERIAL_BILINEAR", MATERIAL_BILINEAR),
-        ("FALLOFF_INVERSE_SQUARE", FALLOFF_INVERSE_SQUARE),
-        ("TEXTURE_SRGB", TEXTURE_SRGB),
-        ("PARAMS_TRANSPARENT_SHADOWS", PARAMS_TRANSPARENT_SHADOWS),
-        ("PARAMS_AOVS", PARAMS_AOVS),
-        ("PACKED_LEAF", PACKED_LEAF),
-        ("PACKED_NONE", PACKED_NONE),
+    use Value::*;
+    use strahl::cpu::{bvh, intersect, shade, texture, trace};
+    use strahl::film::{FilterKind, SamplerKind};
+    let mut rust: Vec<(&str, Value)> = vec![
+        ("NO_VERTEX", U32(NO_VERTEX)),
+        ("NO_MATERIAL", U32(NO_MATERIAL)),
+        ("NO_TEXTURE", U32(NO_TEXTURE)),
+        ("OBJECT_MESH", U32(OBJECT_MESH)),
+        ("OBJECT_SPHERE", U32(OBJECT_SPHERE)),
+        ("OBJECT_CYLINDER", U32(OBJECT_CYLINDER)),
+        ("OBJECT_QUAD", U32(OBJECT_QUAD)),
+        ("OBJECT_PLANE", U32(OBJECT_PLANE)),
+        ("OBJECT_FLAG_CAPS", U32(OBJECT_FLAG_CAPS)),
+        ("LIGHT_POINT", U32(LIGHT_POINT)),
+        ("LIGHT_DIRECTIONAL", U32(LIGHT_DIRECTIONAL)),
+        ("LIGHT_SPOT", U32(LIGHT_SPOT)),
+        ("MATERIAL_BILINEAR", U32(MATERIAL_BILINEAR)),
+        ("FALLOFF_NONE", U32(FALLOFF_NONE)),
+        ("FALLOFF_INVERSE_SQUARE", U32(FALLOFF_INVERSE_SQUARE)),
+        ("TEXTURE_SRGB", U32(TEXTURE_SRGB)),
+        (
+            "PARAMS_TRANSPARENT_SHADOWS",
+            U32(PARAMS_TRANSPARENT_SHADOWS),
+        ),
+        ("PARAMS_AOVS", U32(PARAMS_AOVS)),
+        ("PACKED_LEAF", U32(PACKED_LEAF)),
+        ("PACKED_NONE", U32(PACKED_NONE)),
+        ("NO_HIT", U32(intersect::NO_HIT)),
+        ("PART_SURFACE", U32(intersect::PART_SURFACE)),
+        ("PART_CAP_BASE", U32(intersect::PART_CAP_BASE)),
+        ("PART_CAP_TOP", U32(intersect::PART_CAP_TOP)),
+        ("T_INF", F32(intersect::T_INF)),
+        ("BOX_EXIT_SCALE", F32(intersect::BOX_EXIT_SCALE)),
+        ("OFFSET_ULPS", F32(shade::OFFSET_ULPS)),
+        ("OFFSET_NEAR", F32(shade::OFFSET_NEAR)),
+        ("OFFSET_FLOAT", F32(shade::OFFSET_FLOAT)),
+        ("PI", F32(std::f32::consts::PI)),
+        ("NO_LOD", F32(texture::NO_LOD)),
+        ("MIN_COS", F32(texture::MIN_COS)),
+        ("STACK_SIZE", U32(bvh::STACK_SIZE as u32)),
+        ("TASK_STACK_SIZE", U32(trace::TASK_STACK_SIZE as u32)),
     ];
-    for (name, value) in constants {
-        let line = source
-            .lines()
-            .find(|l| l.starts_with(&format!("const {name}:")))
+    for (name, kind) in SamplerKind::NAMES.iter().zip(SamplerKind::ALL) {
+        let name: &'static str = format!("SAMPLER_{}", name.to_uppercase()).leak();
+        rust.push((name, U32(kind as u32)));
+    }
+    for (name, kind) in FilterKind::NAMES.iter().zip(FilterKind::ALL) {
+        let name: &'static str = format!("FILTER_{}", name.to_uppercase()).leak();
+        rust.push((name, U32(kind as u32)));
+    }
+    // Constants of the WGSL alone: which form of the walk a source holds.
+    let wgsl_only = ["PACKETS"];
+    let wgsl = wgsl_constants();
+    for (name, value) in &rust {
+        let got = wgsl
+            .get(*name)
             .unwrap_or_else(|| panic!("no WGSL constant {name}"));
-        let text = line
-            .split('=')
-            .nth(1)
-            .unwrap()
-            .trim()
-            .trim_end_matches(';')
-            .trim_end_matches('u');
-        let parsed = if let Some(hex) = text.strip_prefix("0x") {
-            u32::from_str_radix(hex, 16).unwrap()
-        } else {
-            text.parse().unwrap()
-        };
-        assert_eq!(parsed, value, "{name}");
+        assert_eq!(got, value, "{name}: WGSL {got:?}, Rust {value:?}");
+    }
+    for name in wgsl.keys() {
+        assert!(
+            rust.iter().any(|(n, _)| n == name) || wgsl_only.contains(&name.as_str()),
+            "the WGSL constant {name} has no Rust twin checked here (tests/layout.rs)"
+        );
+    }
+}
+
+#[test]
+fn overrides_are_the_features_constants() {
+    use strahl::frame::Features;
+    let features = Features::all(0, 0);
+    let constants = features.constants();
+    for stage in STAGES {
+        let module = stage.validate().unwrap();
+        let mut names: Vec<String> = Vec::new();
+        for (_, o) in module.overrides.iter() {
+            let name = o.name.clone().expect("named overrides");
+            let (_, value) = constants
+                .iter()
+                .find(|(n, _)| *n == name)
+                .unwrap_or_else(|| panic!("override {name} is not in Features::constants()"));
+            // Booleans pass as 0 / 1, numbers as themselves: the default's type decides.
+            let default = o.init.and_then(|init| literal(&module, init));
+            match default {
+                Some(Value::Bool(_)) => assert!(*value == 0.0 || *value == 1.0, "{name}"),
+                Some(Value::U32(_)) => assert_eq!(value.fract(), 0.0, "{name}"),
+                other => panic!("override {name}: unexpected default {other:?}"),
+            }
+            names.push(name);
+        }
+        for (name, _) in &constants {
+            assert!(
+                names.iter().any(|n| n == name),
+                "Features::constants() sets {name}, which {} does not declare",
+                stage.name
+            );
+        }
     }
 }

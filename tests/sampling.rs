@@ -33,7 +33,7 @@ fn gpu_and_cpu_place_samples_identically() {
         let gpu_samples = r.trace_samples(&window, &window, 8, 8).unwrap();
         for py in 0..30 {
             for px in 0..40 {
-                let want = strahl::film::pixel_samples(&sampling, px, py);
+                let want = strahl::cpu::sampling::pixel_samples(&sampling, px, py);
                 for s in 0..8 {
                     let got = gpu_samples[((py * 40 + px) * 8 + s) as usize];
                     let (wx, wy) = (
@@ -175,7 +175,7 @@ fn samples(spp: u32, f: impl Fn(f32, f32) -> f32) -> (Vec<Sample>, strahl::types
     let mut out = Vec::new();
     for py in 0..3 {
         for px in 0..3 {
-            for p in strahl::film::pixel_samples(&sampling, px, py) {
+            for p in strahl::cpu::sampling::pixel_samples(&sampling, px, py) {
                 let (x, y) = (px as f32 + p[0], py as f32 + p[1]);
                 let v = f(x, y);
                 out.push(Sample {

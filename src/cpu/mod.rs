@@ -5,7 +5,7 @@ pub mod bvh;
 pub mod camera;
 pub mod intersect;
 pub mod reconstruct;
-pub mod rng;
+mod renderer;
 pub mod sampling;
 pub mod shade;
 pub mod texture;
@@ -16,6 +16,9 @@ use crate::types::*;
 use glam::Vec3;
 use rayon::prelude::*;
 use shade::RayCounts;
+
+pub use crate::tile::DispatchCounts;
+pub use renderer::CpuRenderer;
 
 /// How the CPU finds intersections.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -52,7 +55,7 @@ pub struct SceneView<'a> {
     /// Poisson disk patterns.
     pub sample_table: &'a [[f32; 2]],
     /// The parts of the trace the scene uses (the twin of the shader's overrides).
-    pub features: crate::render::Features,
+    pub features: crate::frame::Features,
     /// The packed BVH widened to f32 (empty without packed nodes).
     pub decoded_nodes: Vec<bvh::DecodedNode>,
     /// How intersections are found.
@@ -65,7 +68,7 @@ impl<'a> SceneView<'a> {
     /// Borrow a scene's buffers with the render's constants and tables.
     pub fn new(
         buffers: &'a SceneBuffers,
-        frame: &'a crate::render::Frame,
+        frame: &'a crate::frame::Frame,
         traversal: Traversal,
     ) -> Self {
         let mesh_ranges = buffers
@@ -111,32 +114,6 @@ impl<'a> SceneView<'a> {
             Traversal::Bvh => bvh::traverse(self, origin, dir, t_max, shadow),
             Traversal::BruteForce => bvh::traverse_brute_force(self, origin, dir, t_max, shadow),
         }
-    }
-}
-
-/// Ray counts of a dispatch: primary, shadow, secondary.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct DispatchCounts {
-    /// Camera rays.
-    pub primary: u64,
-    /// Shadow rays.
-    pub shadow: u64,
-    /// Reflected and refracted rays.
-    pub secondary: u64,
-}
-
-impl DispatchCounts {
-    /// All rays.
-    pub fn total(&self) -> u64 {
-        self.primary + self.shadow + self.secondary
-    }
-}
-
-impl std::ops::AddAssign for DispatchCounts {
-    fn add_assign(&mut self, o: Self) {
-        self.primary += o.primary;
-        self.shadow += o.shadow;
-        self.secondary += o.secondary;
     }
 }
 

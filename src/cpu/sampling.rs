@@ -1,8 +1,8 @@
 //! Sample positions inside a pixel. Twin of `shaders/shared/sampling.wgsl`.
 
 use super::SceneView;
-use super::rng::{hash3, pcg_hash, unit_float};
 use crate::film::SamplerKind;
+use crate::rng::{hash3, pcg_hash, unit_float};
 use crate::types::Params;
 use glam::Vec2;
 
@@ -108,4 +108,149 @@ pub fn sample_offset_with(
 /// The offset in [0, 1)² of sample `index` of pixel (px, py).
 pub fn sample_offset(scene: &SceneView, px: u32, py: u32, index: u32) -> Vec2 {
     sample_offset_with(scene.params, scene.sample_table, px, py, index)
+}
+
+/// The positions in [0, 1)² of every sample of pixel (px, py) under `sampling` (what the
+/// trace stage uses, for figures and tests).
+pub fn pixel_samples(sampling: &crate::film::SamplingSettings, px: u32, py: u32) -> Vec<[f32; 2]> {
+    let (table, points, patterns) = crate::film::sample_table(sampling);
+    let params = crate::types::Params {
+        spp: sampling.spp,
+        sampler_kind: sampling.sampler as u32,
+        seed: sampling.seed,
+        halton_bases: sampling.halton_bases,
+        table_points: points,
+        table_patterns: patterns,
+        strata: crate::film::strata(sampling.spp),
+        ..Default::default()
+    };
+    (0..sampling.spp)
+        .map(|i| sample_offset_with(&params, &table, px, py, i).to_array())
+        .collect()
+}
+
+#[cfg(test)]
+mod pixel_tests {
+    use super::pixel_samples;
+    use crate::film::{SamplerKind, SamplingSettings, poisson_pattern, strata};
+
+    fn settings(sampler: SamplerKind, spp: u32) -> SamplingSettings {
+        SamplingSettings {
+            sampler,
+            spp,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn every_sampler_stays_inside_the_pixel() {
+        for sampler in SamplerKind::ALL {
+            for spp in [1, 2, 5, 16, 300] {
+                for p in pixel_samples(&settings(sampler, spp), 7, 3) {
+                    assert!(
+                        p.iter().all(|c| (0.0..1.0).contains(c)),
+                        "{sampler:?} {spp}: {p:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn strata_each_receive_a_sample() {
+        for spp in [1, 2, 4, 8, 9, 16, 32, 64, 10, 7, 13] {
+            let [nx, ny] = strata(spp);
+            assert!(nx * ny >= spp && nx * (ny - 1) < spp, "{spp}: {nx}x{ny}");
+            if [2, 8, 32].contains(&spp) {
+                assert_eq!(nx * ny, spp, "{spp}: an exact 2:1 grid");
+            }
+            let mut hit = vec![0; (nx * ny) as usize];
+            for p in pixel_samples(&settings(SamplerKind::Stratified, spp), 1, 2) {
+                let (i, j) = ((p[0] * nx as f32) as u32, (p[1] * ny as f32) as u32);
+                hit[(j * nx + i) as usize] += 1;
+            }
+            assert_eq!(
+                hit.iter().filter(|&&h| h == 1).count(),
+                spp as usize,
+                "{spp}: {hit:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn poisson_points_keep_their_distance() {
+        let n = 64;
+        let pts = poisson_pattern(n, 9);
+        let r = 0.75 * (2.0 / (3f32.sqrt() * n as f32)).sqrt();
+        for (i, a) in pts.iter().enumerate() {
+            for b in &pts[i + 1..] {
+                let dx = (a[0] - b[0]).abs().min(1.0 - (a[0] - b[0]).abs());
+                let dy = (a[1] - b[1]).abs().min(1.0 - (a[1] - b[1]).abs());
+                assert!((dx * dx + dy * dy).sqrt() >= r * 0.9f32.powi(3));
+            }
+        }
+        // Random points come much closer than that.
+        let random = pixel_samples(&settings(SamplerKind::Random, 64), 0, 0);
+        let closest = (0..64)
+            .flat_map(|i| (i + 1..64).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                ((random[i][0] - random[j][0]).powi(2) + (random[i][1] - random[j][1]).powi(2))
+                    .sqrt()
+            })
+            .fold(f32::INFINITY, f32::min);
+        assert!(closest < r * 0.5);
+    }
+
+    #[test]
+    fn halton_and_sobol_fill_every_row_and_column_of_a_grid() {
+        // 16 Halton (base 2, 2x2 bases give 16 = 2^4 elementary intervals) and Sobol
+        // points: their projections on each axis fall one per 1/16 interval.
+        for sampler in [SamplerKind::Sobol] {
+            let pts = pixel_samples(&settings(sampler, 16), 3, 4);
+            for axis in 0..2 {
+                let mut seen = [0; 16];
+                for p in &pts {
+                    seen[(p[axis] * 16.0) as usize] += 1;
+                }
+                assert!(
+                    seen.iter().all(|&s| s == 1),
+                    "{sampler:?} axis {axis}: {seen:?}"
+                );
+            }
+        }
+        // Halton base 2 in x (before the per-pixel shift, which moves but keeps the
+        // spacing on the torus): the gaps between sorted x values are all 1/16.
+        let mut xs: Vec<f32> = pixel_samples(&settings(SamplerKind::Halton, 16), 5, 5)
+            .iter()
+            .map(|p| p[0])
+            .collect();
+        xs.sort_by(f32::total_cmp);
+        for w in xs.windows(2) {
+            assert!((w[1] - w[0] - 1.0 / 16.0).abs() < 1e-5, "{xs:?}");
+        }
+    }
+
+    #[test]
+    fn pixels_get_different_patterns() {
+        for sampler in [
+            SamplerKind::Random,
+            SamplerKind::Stratified,
+            SamplerKind::Poisson,
+            SamplerKind::Halton,
+            SamplerKind::Sobol,
+        ] {
+            let a = pixel_samples(&settings(sampler, 8), 0, 0);
+            let b = pixel_samples(&settings(sampler, 8), 1, 0);
+            assert_ne!(a, b, "{sampler:?}");
+            let c = pixel_samples(
+                &SamplingSettings {
+                    seed: 5,
+                    ..settings(sampler, 8)
+                },
+                0,
+                0,
+            );
+            assert_ne!(a, c, "{sampler:?} ignores the seed");
+        }
+    }
 }

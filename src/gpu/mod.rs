@@ -31,7 +31,7 @@ pub struct GpuContext {
 
 /// Compiled pipelines by the features and buffer split they were specialised to.
 type PipelineCache = std::collections::HashMap<
-    (crate::render::Features, split::SplitLayout),
+    (crate::frame::Features, split::SplitLayout),
     std::sync::Arc<Pipelines>,
 >;
 
@@ -191,7 +191,7 @@ impl GpuContext {
     }
 
     /// Whether the trace stage takes the row packets for a scene with `features`.
-    pub fn packets_for(&self, features: &crate::render::Features) -> bool {
+    pub fn packets_for(&self, features: &crate::frame::Features) -> bool {
         self.packets && features.allows_packets()
     }
 
@@ -204,27 +204,24 @@ impl GpuContext {
     /// features; lavapipe compiles again on the first dispatch).
     pub fn pipelines(
         &self,
-        features: &crate::render::Features,
+        features: &crate::frame::Features,
         split: &split::SplitLayout,
-    ) -> std::sync::Arc<Pipelines> {
+    ) -> Result<std::sync::Arc<Pipelines>> {
         let mut cache = self.pipelines.lock().expect("not poisoned");
-        cache
-            .entry((*features, *split))
-            .or_insert_with(|| {
-                let constants = features.constants();
-                let packets = self.packets_for(features);
-                std::sync::Arc::new(Pipelines {
-                    trace: trace::pipeline(
-                        &self.device,
-                        &constants,
-                        split,
-                        packets,
-                        self.shader_dir(),
-                    ),
-                    reconstruct: reconstruct::pipeline(&self.device, &constants, self.shader_dir()),
-                })
-            })
-            .clone()
+        if let Some(p) = cache.get(&(*features, *split)) {
+            return Ok(p.clone());
+        }
+        let constants = features.constants();
+        let packets = self.packets_for(features);
+        let dir = self.shader_dir();
+        let compiled = std::sync::Arc::new(Pipelines {
+            trace: trace::pipeline(&self.device, &constants, split, packets, dir)
+                .map_err(Error::Gpu)?,
+            reconstruct: reconstruct::pipeline(&self.device, &constants, dir)
+                .map_err(Error::Gpu)?,
+        });
+        cache.insert((*features, *split), compiled.clone());
+        Ok(compiled)
     }
 
     /// Largest storage buffer binding, in bytes: the device's limit, or less when

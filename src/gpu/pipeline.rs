@@ -14,12 +14,52 @@ pub enum Kind {
     ReadWrite,
 }
 
+/// A binding of bind group 0 as a stage's WGSL declares it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Binding {
+    /// The variable's name.
+    pub name: String,
+    /// `@binding(n)`.
+    pub number: u32,
+    /// How the stage uses it.
+    pub kind: Kind,
+}
+
+/// The bindings of group 0 that a parsed stage declares, by binding number: the one
+/// source of the bind group layouts, so no binding number is written twice.
+pub fn bindings_of(module: &naga::Module) -> Vec<Binding> {
+    let mut out: Vec<Binding> = module
+        .global_variables
+        .iter()
+        .filter_map(|(_, var)| {
+            let binding = var.binding.as_ref().filter(|b| b.group == 0)?;
+            let kind = match var.space {
+                naga::AddressSpace::Uniform => Kind::Uniform,
+                naga::AddressSpace::Storage { access }
+                    if access.contains(naga::StorageAccess::STORE) =>
+                {
+                    Kind::ReadWrite
+                }
+                naga::AddressSpace::Storage { .. } => Kind::Read,
+                _ => return None,
+            };
+            Some(Binding {
+                name: var.name.clone().unwrap_or_default(),
+                number: binding.binding,
+                kind,
+            })
+        })
+        .collect();
+    out.sort_by_key(|b| b.number);
+    out
+}
+
 /// Layout entries for compute bindings.
-pub fn layout_entries(bindings: &[(u32, Kind)]) -> Vec<wgpu::BindGroupLayoutEntry> {
+pub fn layout_entries(bindings: &[Binding]) -> Vec<wgpu::BindGroupLayoutEntry> {
     bindings
         .iter()
-        .map(|&(binding, kind)| wgpu::BindGroupLayoutEntry {
-            binding,
+        .map(|&Binding { number, kind, .. }| wgpu::BindGroupLayoutEntry {
+            binding: number,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
                 ty: match kind {
@@ -41,24 +81,30 @@ pub struct StagePipeline {
     pub layout: wgpu::BindGroupLayout,
     /// The pipeline.
     pub pipeline: wgpu::ComputePipeline,
+    /// Its bindings, as the stage declares them.
+    pub bindings: Vec<Binding>,
 }
 
 impl StagePipeline {
-    /// Compile a stage's source with explicit bindings and pipeline-overridable constants.
+    /// Compile a stage's source with pipeline-overridable constants. naga parses the
+    /// source once: its module gives the bind group layout ([`bindings_of`]) and goes to
+    /// wgpu as it is.
     pub fn new(
         device: &wgpu::Device,
         stage: super::shaders::Stage,
         source: String,
-        bindings: &[(u32, Kind)],
         constants: &[(&str, f64)],
-    ) -> Self {
+    ) -> Result<Self, String> {
+        let parsed = naga::front::wgsl::parse_str(&source)
+            .map_err(|e| format!("{}: {}", stage.name, e.emit_to_string(&source)))?;
+        let bindings = bindings_of(&parsed);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(stage.name),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
+            source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(parsed)),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(stage.name),
-            entries: &layout_entries(bindings),
+            entries: &layout_entries(&bindings),
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(stage.name),
@@ -76,27 +122,51 @@ impl StagePipeline {
             },
             cache: None,
         });
-        Self { layout, pipeline }
+        Ok(Self {
+            layout,
+            pipeline,
+            bindings,
+        })
     }
 
-    /// A bind group of whole buffers at the given bindings.
+    /// A bind group of whole buffers: `named` by their variables' names in the stage,
+    /// `numbered` by binding number (the generated geometry arrays of `split.rs`).
+    /// Every binding the stage declares must get exactly one buffer.
     pub fn bind_group(
         &self,
         device: &wgpu::Device,
-        buffers: &[(u32, &wgpu::Buffer)],
-    ) -> wgpu::BindGroup {
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
-            .iter()
-            .map(|&(binding, b)| wgpu::BindGroupEntry {
-                binding,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
+        named: &[(&str, &wgpu::Buffer)],
+        numbered: &[(u32, &wgpu::Buffer)],
+    ) -> Result<wgpu::BindGroup, String> {
+        let mut entries: Vec<wgpu::BindGroupEntry> = Vec::new();
+        for &(name, buffer) in named {
+            let binding = self
+                .bindings
+                .iter()
+                .find(|b| b.name == name)
+                .ok_or_else(|| format!("the stage declares no binding `{name}`"))?;
+            entries.push(wgpu::BindGroupEntry {
+                binding: binding.number,
+                resource: buffer.as_entire_binding(),
+            });
+        }
+        entries.extend(numbered.iter().map(|&(binding, b)| wgpu::BindGroupEntry {
+            binding,
+            resource: b.as_entire_binding(),
+        }));
+        entries.sort_by_key(|e| e.binding);
+        let given: Vec<u32> = entries.iter().map(|e| e.binding).collect();
+        let declared: Vec<u32> = self.bindings.iter().map(|b| b.number).collect();
+        if given != declared {
+            return Err(format!(
+                "bindings given {given:?}, the stage declares {declared:?}"
+            ));
+        }
+        Ok(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
             layout: &self.layout,
             entries: &entries,
-        })
+        }))
     }
 
     /// Record a dispatch covering `size` invocations in workgroups of 8x8.

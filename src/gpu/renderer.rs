@@ -4,10 +4,10 @@
 use super::GpuContext;
 use super::split::{self, SplitLayout};
 use crate::buffers::SceneBuffers;
-use crate::cpu::DispatchCounts;
 use crate::error::{Error, Result};
-use crate::render::{
-    Frame, RenderOptions, TileFilm, TileRenderer, Window, filter_reach, tile_batch,
+use crate::frame::Frame;
+use crate::tile::{
+    DispatchCounts, RenderOptions, TileFilm, TileRenderer, Window, filter_reach, tile_batch,
 };
 use crate::types::*;
 use bytemuck::Pod;
@@ -151,10 +151,10 @@ impl<'a> GpuRenderer<'a> {
         // Working buffers sized for the largest tile and batch that fit a binding.
         let mut options = *options;
         let tile_side = match options.tile_size {
-            crate::render::AUTO_TILE if ctx.info.device_type == wgpu::DeviceType::Cpu => {
-                crate::render::CPU_ADAPTER_TILE
+            crate::tile::AUTO_TILE if ctx.info.device_type == wgpu::DeviceType::Cpu => {
+                crate::tile::CPU_ADAPTER_TILE
             }
-            crate::render::AUTO_TILE => crate::render::GPU_TILE,
+            crate::tile::AUTO_TILE => crate::tile::GPU_TILE,
             t => t.clamp(8, 4096),
         };
         // No tile larger than the image: small images get bigger sample batches.
@@ -233,34 +233,49 @@ impl<'a> GpuRenderer<'a> {
             mapped_at_creation: false,
         });
 
-        let pipelines = ctx.pipelines(&frame.features, &split);
-        let mut trace_bindings: Vec<(u32, &wgpu::Buffer)> = vec![
-            (0, &params_buffer),
-            (1, &tile),
-            (6, &objects),
-            (7, &materials),
-            (8, &lights),
-            (9, &textures),
-            (10, &texels),
-            (11, &samples),
-            (12, &counters),
-            (13, &sample_table),
-            (14, &aov_samples),
-        ];
-        trace_bindings.extend(geometry.iter().map(|(b, buf)| (*b, buf)));
-        trace_bindings.extend(views.iter().map(|&(b, at)| (b, &geometry[at].1)));
-        let trace_group = pipelines.trace.bind_group(device, &trace_bindings);
-        let reconstruct_group = pipelines.reconstruct.bind_group(
-            device,
-            &[
-                (0, &params_buffer),
-                (1, &tile),
-                (2, &samples),
-                (3, &film),
-                (4, &aov_samples),
-                (5, &aov_film),
-            ],
-        );
+        let pipelines = ctx.pipelines(&frame.features, &split)?;
+        // By the names the stages give them; the geometry chunks by the numbers split.rs
+        // generated their declarations with.
+        let mut generated: Vec<(u32, &wgpu::Buffer)> =
+            geometry.iter().map(|(b, buf)| (*b, buf)).collect();
+        generated.extend(views.iter().map(|&(b, at)| (b, &geometry[at].1)));
+        let bind_err =
+            |stage: &str, e: String| Error::Gpu(format!("binding the {stage} stage: {e}"));
+        let trace_group = pipelines
+            .trace
+            .bind_group(
+                device,
+                &[
+                    ("params", &params_buffer),
+                    ("tile", &tile),
+                    ("objects", &objects),
+                    ("materials", &materials),
+                    ("lights", &lights),
+                    ("textures", &textures),
+                    ("texels", &texels),
+                    ("samples", &samples),
+                    ("counters", &counters),
+                    ("sample_table", &sample_table),
+                    ("aov_samples", &aov_samples),
+                ],
+                &generated,
+            )
+            .map_err(|e| bind_err("trace", e))?;
+        let reconstruct_group = pipelines
+            .reconstruct
+            .bind_group(
+                device,
+                &[
+                    ("params", &params_buffer),
+                    ("tile", &tile),
+                    ("samples", &samples),
+                    ("film", &film),
+                    ("aov_samples", &aov_samples),
+                    ("aov_film", &aov_film),
+                ],
+                &[],
+            )
+            .map_err(|e| bind_err("reconstruct", e))?;
         if let Some(e) = pollster::block_on(validation.pop()) {
             return Err(Error::Gpu(format!("setting up the render failed: {e}")));
         }

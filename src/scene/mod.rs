@@ -3,6 +3,7 @@
 
 mod chunks;
 pub mod file;
+pub mod frames;
 pub mod gltf;
 pub mod gltf_accessor;
 pub mod gltf_material;

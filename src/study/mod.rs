@@ -701,7 +701,7 @@ pub fn run(
     let mut panels = Vec::new();
     for sampler in SAMPLERS {
         let s = sampling(options, sampler, FilterKind::Box, 0.5, 16, 1);
-        let pts = crate::film::pixel_samples(&s, 0, 0)
+        let pts = crate::cpu::sampling::pixel_samples(&s, 0, 0)
             .iter()
             .map(|p| (p[0], p[1]))
             .collect();
@@ -713,7 +713,7 @@ pub fn run(
     };
     panels.push((
         "halton (2, 7)".to_string(),
-        crate::film::pixel_samples(&report_halton, 0, 0)
+        crate::cpu::sampling::pixel_samples(&report_halton, 0, 0)
             .iter()
             .map(|p| (p[0], p[1]))
             .collect(),

@@ -1,0 +1,209 @@
+//! The frame of a render: the scene constants ([`Params`]), the sample tables and the
+//! parts of the trace the scene uses ([`Features`]), shared by both backends.
+
+use crate::buffers::SceneBuffers;
+use crate::film::SamplingSettings;
+use crate::scene::Scene;
+use crate::types::{PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params};
+
+/// Which parts of the trace the scene uses: the twin of the pipeline-overridable
+/// constants in `shaders/shared/features.wgsl`. Turning a part off only skips work whose
+/// result would not change the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Features {
+    /// Walk the top-level BVH (off: the scene is one mesh in world space).
+    pub two_level: bool,
+    /// Traverse the one mesh's packed BVH (only without `two_level`).
+    pub packed_nodes: bool,
+    /// Analytic primitives exist.
+    pub analytic: bool,
+    /// Some triangle has vertex attributes.
+    pub vertex_attributes: bool,
+    /// Some material has a colour texture.
+    pub textures: bool,
+    /// Some material has a bump map or a normal map.
+    pub bump: bool,
+    /// Some material has a specular colour.
+    pub specular: bool,
+    /// Secondary rays are traced.
+    pub ray_tree: bool,
+    /// Shadow rays look at every crossing.
+    pub transparent_shadows: bool,
+    /// AOVs are written.
+    pub aovs: bool,
+    /// `SamplerKind` as a number.
+    pub sampler: u32,
+    /// `FilterKind` as a number.
+    pub filter: u32,
+}
+
+impl Features {
+    /// Every part on (the general shader), with the given sampler and filter.
+    pub fn all(sampler: u32, filter: u32) -> Self {
+        Self {
+            two_level: true,
+            packed_nodes: false,
+            analytic: true,
+            vertex_attributes: true,
+            textures: true,
+            bump: true,
+            specular: true,
+            ray_tree: true,
+            transparent_shadows: true,
+            aovs: true,
+            sampler,
+            filter,
+        }
+    }
+
+    /// Whether the trace stage may take the row packets (shared/rows.wgsl): one mesh in
+    /// world space over packed nodes, no secondary rays.
+    pub fn allows_packets(&self) -> bool {
+        !self.two_level && self.packed_nodes && !self.ray_tree
+    }
+
+    /// What a scene's buffers and constants need.
+    pub fn of(buffers: &SceneBuffers, params: &Params) -> Self {
+        use crate::types::{NO_MATERIAL, NO_TEXTURE, OBJECT_MESH};
+        let one_world_mesh = buffers.objects.len() == 1
+            && buffers.unbounded_count == 0
+            && buffers.objects[0].kind == OBJECT_MESH
+            && buffers.objects[0].material == NO_MATERIAL
+            && buffers.objects[0].world_to_object
+                == crate::scene::transform::affine_rows(&glam::Mat4::IDENTITY);
+        let m = &buffers.materials;
+        Self {
+            two_level: !one_world_mesh,
+            packed_nodes: one_world_mesh && !buffers.packed_nodes.is_empty(),
+            analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
+            vertex_attributes: !buffers.vertices.is_empty(),
+            textures: m.iter().any(|m| m.texture != NO_TEXTURE),
+            bump: m
+                .iter()
+                .any(|m| m.bump != NO_TEXTURE || m.normal_map != NO_TEXTURE),
+            specular: m.iter().any(|m| m.specular.iter().any(|&c| c > 0.0)),
+            ray_tree: params.max_depth > 0
+                && m.iter()
+                    .any(|m| m.reflectivity > 0.0 || m.transparency > 0.0),
+            transparent_shadows: params.flags & PARAMS_TRANSPARENT_SHADOWS != 0,
+            aovs: params.flags & PARAMS_AOVS != 0,
+            sampler: params.sampler_kind,
+            filter: params.filter_kind,
+        }
+    }
+
+    /// The pipeline constants of `shaders/shared/features.wgsl`.
+    pub fn constants(&self) -> Vec<(&'static str, f64)> {
+        let b = |v: bool| if v { 1.0 } else { 0.0 };
+        vec![
+            ("TWO_LEVEL", b(self.two_level)),
+            ("PACKED_NODES", b(self.packed_nodes)),
+            ("ANALYTIC", b(self.analytic)),
+            ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
+            ("TEXTURES", b(self.textures)),
+            ("BUMP", b(self.bump)),
+            ("SPECULAR", b(self.specular)),
+            ("RAY_TREE", b(self.ray_tree)),
+            ("TRANSPARENT_SHADOWS", b(self.transparent_shadows)),
+            ("AOVS", b(self.aovs)),
+            ("SAMPLER", self.sampler as f64),
+            ("FILTER", self.filter as f64),
+        ]
+    }
+}
+
+/// What a render needs besides the scene's buffers: its constants, sample tables and
+/// the parts of the trace it uses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// The scene constants.
+    pub params: Params,
+    /// Poisson disk patterns (one point when the sampler needs none).
+    pub sample_table: Vec<[f32; 2]>,
+    /// The parts of the trace the scene uses.
+    pub features: Features,
+}
+
+/// The frame of a render at `width` x `height` with the given sampling (AOVs off).
+pub fn frame(
+    scene: &Scene,
+    buffers: &SceneBuffers,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    sampling: &SamplingSettings,
+) -> Frame {
+    frame_with_aovs(scene, buffers, width, height, max_depth, sampling, false)
+}
+
+/// [`frame`], with the depth, normal and albedo AOVs on or off.
+pub fn frame_with_aovs(
+    scene: &Scene,
+    buffers: &SceneBuffers,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    sampling: &SamplingSettings,
+    aovs: bool,
+) -> Frame {
+    let mut params = params(scene, buffers, width, height, max_depth, sampling);
+    if aovs {
+        params.flags |= PARAMS_AOVS;
+    }
+    let (sample_table, points, patterns) = crate::film::sample_table(sampling);
+    params.table_points = points;
+    params.table_patterns = patterns;
+    let features = Features::of(buffers, &params);
+    Frame {
+        params,
+        sample_table,
+        features,
+    }
+}
+
+/// The scene constants of a render at `width` x `height` with the given sampling.
+fn params(
+    scene: &Scene,
+    buffers: &SceneBuffers,
+    width: u32,
+    height: u32,
+    max_depth: u32,
+    sampling: &SamplingSettings,
+) -> Params {
+    let cam = &scene.camera;
+    let tan = (cam.fov.to_radians() * 0.5).tan();
+    let aspect = width as f32 / height as f32;
+    let transparent = buffers.materials.iter().any(|m| m.transparency > 0.0);
+    Params {
+        camera_origin: cam.position.to_array(),
+        width,
+        camera_forward: cam.forward.to_array(),
+        height,
+        camera_right: (cam.right() * tan * aspect).to_array(),
+        max_depth,
+        camera_up: (cam.up * tan).to_array(),
+        light_count: buffers.lights.len() as u32,
+        background: scene.image.background.to_array(),
+        unbounded_first: buffers.unbounded_first,
+        ambient: scene.image.ambient.to_array(),
+        unbounded_count: buffers.unbounded_count,
+        tlas_size: buffers.tlas_size,
+        spp: sampling.spp,
+        sampler_kind: sampling.sampler as u32,
+        seed: sampling.seed,
+        halton_bases: sampling.halton_bases,
+        filter_kind: sampling.filter as u32,
+        flags: if transparent {
+            PARAMS_TRANSPARENT_SHADOWS
+        } else {
+            0
+        },
+        filter_radius: sampling.radius,
+        filter_sigma: sampling.sigma,
+        table_points: 1,
+        table_patterns: 1,
+        strata: crate::film::strata(sampling.spp),
+        packed_root: buffers.packed_root,
+        pixel_spread: crate::scene::mip::pixel_spread(cam.fov, height),
+    }
+}
