@@ -1,6 +1,6 @@
 //! The flat, GPU-shared data of a render: `#[repr(C)]` Pod twins of the structs in
 //! `shaders/shared/types.wgsl`, with the same snake_case names. Both backends read these
-//! buffers; `tests/layout.rs` checks every size and field offset against naga's layout.
+//! buffers; `tests/it/layout.rs` checks every size and field offset against naga's layout.
 
 use bytemuck::{Pod, Zeroable};
 

@@ -131,6 +131,27 @@ fn enter_children(n: PackedNode, origin: vec3<f32>, inv_d: vec3<f32>, t_max: f32
     return ChildEntry(near, (near <= far) & (n.bounds_b_children.zw != vec2<u32>(PACKED_NONE)));
 }
 
+// One step down a packed node whose children the ray (or the row of rays) enters as
+// `entered` says (bit 0: left, bit 1: right): into the only child entered; into the first
+// of both (`left_first`) with the other postponed on the stack; or, entering neither, to
+// the child postponed last (PACKED_NONE when none is left). The descent of both the
+// per-lane walk below and the row packets (shared/rows.wgsl).
+fn descend(children: vec2<u32>, entered: u32, left_first: bool, sp: ptr<function, u32>) -> u32 {
+    if entered == 3u {
+        stack[*sp] = select(children.x, children.y, left_first);
+        *sp += 1u;
+        return select(children.y, children.x, left_first);
+    }
+    if entered != 0u {
+        return select(children.y, children.x, entered == 1u);
+    }
+    if *sp == 0u {
+        return PACKED_NONE;
+    }
+    *sp -= 1u;
+    return stack[*sp];
+}
+
 // `traverse` for a scene that is one mesh in world space, over its packed BVH: each
 // step loads one 32-byte node, tests both children's boxes at once, intersects leaf
 // children straight away and descends into the nearer interior child.
@@ -146,24 +167,14 @@ fn traverse_packed(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) 
                 break;
             }
             let n = packed_node_at(current);
-            let children = n.bounds_b_children.zw;
             let entry = enter_children(n, origin, inv_d, result.hit.t);
             let near = entry.near;
-            let hit = entry.hit;
-            if hit.x && hit.y {
-                let left_first = enter_left_first(near.x, near.y, shadow);
-                current = select(children.y, children.x, left_first);
-                stack[sp] = select(children.x, children.y, left_first);
+            let entered = u32(entry.hit.x) | (u32(entry.hit.y) << 1u);
+            if entered == 3u {
                 stack_t[sp] = max(near.x, near.y);
-                sp += 1u;
-            } else if hit.x || hit.y {
-                current = select(children.y, children.x, hit.x);
-            } else if sp == 0u {
-                current = PACKED_NONE;
-            } else {
-                sp -= 1u;
-                current = stack[sp];
             }
+            let left_first = enter_left_first(near.x, near.y, shadow);
+            current = descend(n.bounds_b_children.zw, entered, left_first, &sp);
         }
         if current == PACKED_NONE {
             break;

@@ -114,26 +114,15 @@ fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
                 break;
             }
             let n = row_node(current, lane);
-            let children = n.bounds_b_children.zw;
             let c0 = ray_children(n, r.o0, inv0, t0.hit.t, alive0, shadow);
             let c1 = ray_children(n, r.o1, inv1, t1.hit.t, alive1, shadow);
             let c2 = ray_children(n, r.o2, inv2, t2.hit.t, alive2, shadow);
             let c3 = ray_children(n, r.o3, inv3, t3.hit.t, alive3, shadow);
-            // Bit 0: some ray enters the left child, bit 1: the right one.
+            // Bit 0: some ray enters the left child, bit 1: the right one (the same for
+            // the whole row, so the vote below runs on every lane or none).
             let entered = row_or(u32(c0.x | c1.x | c2.x | c3.x));
-            if entered == 3u {
-                let left_first = row_sum(c0.y + c1.y + c2.y + c3.y) >= 0i;
-                current = select(children.y, children.x, left_first);
-                stack[sp] = select(children.x, children.y, left_first);
-                sp += 1u;
-            } else if entered != 0u {
-                current = select(children.y, children.x, entered == 1u);
-            } else if sp == 0u {
-                current = PACKED_NONE;
-            } else {
-                sp -= 1u;
-                current = stack[sp];
-            }
+            let left_first = entered == 3u && row_sum(c0.y + c1.y + c2.y + c3.y) >= 0i;
+            current = descend(n.bounds_b_children.zw, entered, left_first, &sp);
         }
         if current == PACKED_NONE {
             break;

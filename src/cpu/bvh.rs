@@ -37,6 +37,40 @@ impl Trace {
     }
 }
 
+/// Test triangle `k` of `object` along `ray` (object-space origin and direction, and
+/// whether it is a shadow ray); `material` overrides the triangle's own unless it is
+/// `NO_MATERIAL`. Returns true when a shadow ray is fully blocked.
+#[inline(always)]
+fn visit_triangle(
+    scene: &SceneView,
+    k: u32,
+    object: u32,
+    material: u32,
+    ray: (Vec3, Vec3, bool),
+    result: &mut Trace,
+) -> bool {
+    let (o, d, shadow) = ray;
+    let tri = &scene.triangles[k as usize];
+    let r = intersect_triangle(tri, o, d, result.hit.t);
+    if r.x == T_INF {
+        return false;
+    }
+    let m = if material != NO_MATERIAL {
+        material
+    } else {
+        tri.material
+    };
+    let hit = Hit {
+        t: r.x,
+        u: r.y,
+        v: r.z,
+        object,
+        prim: k,
+        part: PART_SURFACE,
+    };
+    result.cross(scene, shadow, m, hit)
+}
+
 /// Test an analytic object; returns true when a shadow ray is fully blocked.
 fn visit_analytic(
     scene: &SceneView,
@@ -162,25 +196,8 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
             }
         } else if blas_sp != usize::MAX {
             for k in node.left_first..node.left_first + node.prim_count {
-                let tri = &scene.triangles[k as usize];
-                let r = intersect_triangle(tri, o, d, result.hit.t);
-                if r.x == T_INF {
-                    continue;
-                }
-                let m = if instance_material != NO_MATERIAL {
-                    instance_material
-                } else {
-                    tri.material
-                };
-                let hit = Hit {
-                    t: r.x,
-                    u: r.y,
-                    v: r.z,
-                    object: instance,
-                    prim: k,
-                    part: PART_SURFACE,
-                };
-                if result.cross(scene, shadow, m, hit) {
+                let ray = (o, d, shadow);
+                if visit_triangle(scene, k, instance, instance_material, ray, &mut result) {
                     return result;
                 }
             }
@@ -240,25 +257,7 @@ pub fn traverse_brute_force(
         let d = to_object_vector(obj, dir);
         let [first, end] = scene.mesh_ranges[k];
         for t in first..end {
-            let tri = &scene.triangles[t as usize];
-            let r = intersect_triangle(tri, o, d, result.hit.t);
-            if r.x == T_INF {
-                continue;
-            }
-            let m = if obj.material != NO_MATERIAL {
-                obj.material
-            } else {
-                tri.material
-            };
-            let hit = Hit {
-                t: r.x,
-                u: r.y,
-                v: r.z,
-                object: k as u32,
-                prim: t,
-                part: PART_SURFACE,
-            };
-            if result.cross(scene, shadow, m, hit) {
+            if visit_triangle(scene, t, k as u32, obj.material, (o, d, shadow), &mut result) {
                 return result;
             }
         }
@@ -323,20 +322,7 @@ fn visit_packed_leaf(
     let first = leaf & 0x07ff_ffff;
     let count = (leaf >> 27) & 15;
     for k in first..first + count {
-        let tri = &scene.triangles[k as usize];
-        let r = intersect_triangle(tri, o, d, result.hit.t);
-        if r.x == T_INF {
-            continue;
-        }
-        let hit = Hit {
-            t: r.x,
-            u: r.y,
-            v: r.z,
-            object: 0,
-            prim: k,
-            part: PART_SURFACE,
-        };
-        if result.cross(scene, shadow, tri.material, hit) {
+        if visit_triangle(scene, k, 0, NO_MATERIAL, (o, d, shadow), result) {
             return true;
         }
     }

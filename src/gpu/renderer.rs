@@ -29,7 +29,8 @@ pub struct GpuRenderer<'a> {
     max_tile_pixels: u64,
     max_batch: u32,
     aovs: bool,
-    /// Whether the trace stage takes the row packets (two pixels per invocation).
+    /// Whether the trace stage takes the row packets (shared/rows.wgsl: four pixels per
+    /// invocation in 2x2 cells, the lanes of a row sharing their loads).
     packets: bool,
 }
 

@@ -2,7 +2,7 @@
 //! CPU and the GPU: closed forms where there are any, a high-spp reference for the
 //! filtering, and the two backends against each other.
 
-mod common;
+use crate::common;
 
 use glam::DVec3;
 use strahl::cpu::Traversal;

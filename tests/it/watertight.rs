@@ -3,7 +3,7 @@
 //! between triangles, at any size and far from the origin, on every backend and without
 //! a BVH; the GPU must agree with the CPU twin.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use std::fmt::Write as _;

@@ -2,7 +2,7 @@
 //! max_depth, MTL materials, textures (64 of them, on Vulkan and GL), a thousand
 //! instances of a 100k-triangle mesh, and bad input.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use std::process::Command;

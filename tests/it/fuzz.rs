@@ -4,7 +4,7 @@
 //! broke strahl (found by `cargo fuzz`, see fuzz/) are kept in tests/data/fuzz/ and
 //! replayed here.
 
-mod common;
+use crate::common;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;

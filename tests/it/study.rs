@@ -3,7 +3,7 @@
 //! and Halton converges faster (a steeper log-log slope). And `strahl study` writes all
 //! of its results.
 
-mod common;
+use crate::common;
 
 use strahl::cpu::Traversal;
 use strahl::film::{FilterKind, SamplerKind};

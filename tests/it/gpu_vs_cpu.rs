@@ -2,7 +2,7 @@
 //! mean |difference| at most 0.5/255 and 99.9% of pixels within 2/255 per channel.
 //! Failures leave both images and a difference image in `target/test-output/`.
 
-mod common;
+use crate::common;
 
 use strahl::render::Backend;
 

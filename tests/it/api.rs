@@ -2,7 +2,7 @@
 //! same scene written as a file, errors name the call at fault, images save as the CLI
 //! writes them, progress and cancellation work, and the GPU agrees with the CPU twin.
 
-mod common;
+use crate::common;
 
 use strahl::{Backend, Camera, Cancel, Light, Material, Mesh, RenderOptions, Renderer, Scene};
 

@@ -2,7 +2,7 @@
 //! back to the CPU with a warning, `info` lists adapters, and the scene keys spelled out
 //! in the issues parse as written.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -1,7 +1,7 @@
 //! Closed-form checks: a diffuse sphere under a directional light (no ambient) matches
 //! Lambert's law pixel by pixel within 1/255, on the CPU and the GPU.
 
-mod common;
+use crate::common;
 
 use glam::DVec3;
 use strahl::render::Backend;

@@ -3,7 +3,7 @@
 //! latitude/longitude texture placement on a rotated sphere, smooth shading from vertex
 //! normals, and Lambert shading of a sphere and a capped cylinder under non-uniform scales.
 
-mod common;
+use crate::common;
 
 use glam::{DMat4, DVec3};
 use strahl::cpu::Traversal;

@@ -3,8 +3,8 @@
 //! hierarchy with a mirroring transform, cameras and each light type, materials, the same
 //! mesh as OBJ, PLY and glTF rendering identically, and GPU against CPU.
 
-mod common;
-mod model_data;
+use crate::common;
+use crate::model_data;
 
 use glam::{Mat4, Vec3};
 use model_data::{Storage, checker_png, pyramid, scene_around, temp_dir};

@@ -2,7 +2,7 @@
 //! outputs and AOVs, crops, farm tiles and sample shards merged back, determinism,
 //! `strahl diff`, GPU failures and the CPU fallback.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

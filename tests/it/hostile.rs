@@ -1,7 +1,7 @@
 //! Hostile input at scale (issue 14): huge scene files, files that are not regular
 //! files, reads past the documented limits, huge images, and the smaller cases.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -165,7 +165,7 @@ fn no_module_imports_upwards() {
         }
         let Some(&own) = rank.get(module) else {
             problems.push(format!(
-                "src/{}: module `{module}` is not in LAYERS (tests/layers.rs): place it",
+                "src/{}: module `{module}` is not in LAYERS (tests/it/layers.rs): place it",
                 rel.display()
             ));
             continue;

@@ -2,7 +2,7 @@
 //! and the CPU, every sampler/filter combination renders alike on both, and the filters
 //! have the properties a reconstruction needs.
 
-mod common;
+use crate::common;
 
 use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::cpu::reconstruct::{filter_1d, reconstruct_pixel};

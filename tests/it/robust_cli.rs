@@ -2,7 +2,7 @@
 //! keep the old output; `strahl merge` refuses sets of films that are not one image;
 //! progress moves on both backends; a time budget is kept.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

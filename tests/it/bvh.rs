@@ -2,7 +2,7 @@
 //! rays, the same object and primitive at the same t (within 1e-4 relative), and the same
 //! shadow-ray answers.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use strahl::buffers::{AccelOptions, SceneBuffers};

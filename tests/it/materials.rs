@@ -1,7 +1,7 @@
 //! Emission, spot lights, normal maps, texture transforms and texture filtering: the scene
 //! keys and their checks, MTL emission and ignored MTL keys, and lighting warnings.
 
-mod common;
+use crate::common;
 
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;

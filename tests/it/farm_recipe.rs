@@ -2,7 +2,7 @@
 //! commands of its first `sh` block under "Farming frames and tiles out", with `strahl`
 //! on the PATH and a small `scene.toml`.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

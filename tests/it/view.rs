@@ -4,7 +4,7 @@
 //! scene (errors keep the last image), and without a display the viewer exits 1.
 //! Without Xvfb these skip with a reason; with `CI=true` they fail instead.
 
-mod common;
+use crate::common;
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 /// Longest a viewer may run in these tests.
 const TIMEOUT: Duration = Duration::from_secs(120);
-/// The GPU-against-CPU tolerance of tests/gpu_vs_cpu.rs.
+/// The GPU-against-CPU tolerance of tests/it/gpu_vs_cpu.rs.
 const MEAN_BOUND: f64 = 0.5;
 const PIXEL_BOUND: u8 = 2;
 const FRACTION: f64 = 0.999;

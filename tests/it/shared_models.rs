@@ -2,7 +2,7 @@
 //! canonical benchmark scenes in `../shared/bench`. A fresh clone has neither: then
 //! every test here prints why it was skipped and passes.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use std::path::PathBuf;

@@ -1,7 +1,7 @@
 //! Bad input gives one clear error line naming the file (and line and field where
 //! known), exit code 1, no panic, and leaves any existing output untouched.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

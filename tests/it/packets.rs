@@ -4,7 +4,7 @@
 //! also in rows that are only partly live: lanes beyond the image's edge, camera rays that
 //! miss, lights behind the surface, transparent shadows, materials without local colour.
 
-mod common;
+use crate::common;
 
 use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::gpu::GpuContext;

@@ -3,8 +3,8 @@
 //! glTF/GLB/PLY files failing with one clear line (never a panic). Optional checks over
 //! `../shared/models` skip when it is absent.
 
-mod common;
-mod model_data;
+use crate::common;
+use crate::model_data;
 
 use model_data::{Gltf, Storage, glb, pyramid, scene_around, temp_dir};
 use serde_json::json;

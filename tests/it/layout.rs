@@ -169,7 +169,7 @@ fn wgsl_constants_match_rust() {
     for name in wgsl.keys() {
         assert!(
             rust.iter().any(|(n, _)| n == name) || wgsl_only.contains(&name.as_str()),
-            "the WGSL constant {name} has no Rust twin checked here (tests/layout.rs)"
+            "the WGSL constant {name} has no Rust twin checked here (tests/it/layout.rs)"
         );
     }
 }
