@@ -4,8 +4,11 @@
 
 use std::io::{BufRead, Seek};
 
+/// Largest accepted image side in pixels, rendered or decoded (re-exported as
+/// `scene::MAX_IMAGE_SIDE`).
+pub const MAX_IMAGE_SIDE: u32 = 65_536;
 /// Largest side of an image strahl decodes (the largest image side it renders).
-pub const MAX_DECODE_SIDE: u32 = crate::scene::MAX_IMAGE_SIDE;
+pub const MAX_DECODE_SIDE: u32 = MAX_IMAGE_SIDE;
 /// Most bytes the decoder may allocate for one image: 8 GiB, a 32768 x 32768 RGBA8
 /// image or a 16384 x 16384 image of 32-bit float RGBA.
 pub const MAX_DECODE_BYTES: u64 = 8 << 30;

@@ -1,6 +1,6 @@
 //! The scene file as written (TOML, serde): every key of `docs/scene-format.md`.
 //!
-//! These types mirror the file one to one; `scene::load` checks their values and turns
+//! These types mirror the file one to one; [`Scene::load`](super::Scene::load) checks their values and turns
 //! them into a [`Scene`](super::Scene).
 
 use serde::Deserialize;

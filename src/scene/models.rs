@@ -3,8 +3,9 @@
 
 use super::gltf::{self, GltfCamera};
 use super::obj::{self, ObjFile};
-use super::{Camera, Light, Mesh, Resolver, Texture, ply, smooth, transform};
-use crate::error::{Error, Result};
+use super::resolve::Resolver;
+use super::{Camera, Light, Mesh, Texture, ply, smooth, transform};
+use crate::error::{Error, Location, Result};
 use glam::Mat4;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -125,7 +126,7 @@ impl Resolver<'_> {
         path: &Path,
         span: Range<usize>,
         field: &str,
-    ) -> Result<(Mesh, Vec<u32>)> {
+    ) -> Result<Mesh> {
         if let Some(cached) = self.obj_cache.get(path) {
             return Ok(cached.clone());
         }
@@ -175,9 +176,8 @@ impl Resolver<'_> {
             .iter()
             .map(|m| m.and_then(|i| mtl_index.get(i).copied()).unwrap_or(default))
             .collect();
-        self.obj_cache
-            .insert(path.to_path_buf(), (mesh.clone(), mtl_index.clone()));
-        Ok((mesh, mtl_index))
+        self.obj_cache.insert(path.to_path_buf(), mesh.clone());
+        Ok(mesh)
     }
 
     /// `smooth` and `smooth_angle` applied to a loaded mesh.
@@ -245,7 +245,7 @@ pub(super) fn pick_camera(
 /// The error for a scene without any camera.
 pub(super) fn no_camera(path: &Path) -> Error {
     Error::invalid(
-        crate::error::Location::file(path),
+        Location::file(path),
         "camera",
         "the scene has no [camera] and no glTF object brings one",
     )
