@@ -345,8 +345,13 @@ impl SceneBuilder {
         };
         let c = &self.camera;
         finite("camera", &[c.position, c.look_at, c.up].concat())?;
-        let camera = frames::camera(v3(c.position), v3(c.look_at), v3(c.up), c.fov)
-            .map_err(|(f, m)| bad(format!("camera.{f}"), m))?;
+        let camera = frames::camera(
+            v3(c.position),
+            v3(c.look_at) - v3(c.position),
+            v3(c.up),
+            c.fov,
+        )
+        .map_err(|(f, m)| bad(format!("camera.{f}"), m))?;
         let mut materials = Vec::new();
         for (i, m) in self.materials.iter().enumerate() {
             let mut values = [m.ambient, m.diffuse, m.specular, m.emission].concat();

@@ -10,16 +10,11 @@ use glam::{Mat4, Vec3};
 /// A field name and what is wrong with its value.
 pub type FrameError = (&'static str, String);
 
-/// The camera at `position` looking at `look_at` with `up` roughly up and a vertical
-/// field of view of `fov` degrees; fields are `look_at`, `up` and `fov`.
-pub fn camera(position: Vec3, look_at: Vec3, up: Vec3, fov: f32) -> Result<Camera, FrameError> {
-    if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
-        return Err((
-            "fov",
-            format!("must be between 0 and 180 degrees (got {fov})"),
-        ));
-    }
-    let forward = look_at - position;
+/// The camera at `position` looking along `forward` (towards its look-at point) with
+/// `up` roughly up and a vertical field of view of `fov` degrees; the fields at fault are
+/// `look_at`, `up` and `fov`.
+pub fn camera(position: Vec3, forward: Vec3, up: Vec3, fov: f32) -> Result<Camera, FrameError> {
+    check_fov(fov)?;
     if forward.length_squared() == 0.0 {
         return Err((
             "look_at",
@@ -41,6 +36,17 @@ pub fn camera(position: Vec3, look_at: Vec3, up: Vec3, fov: f32) -> Result<Camer
         up: right.normalize().cross(forward),
         fov,
     })
+}
+
+/// A vertical field of view in degrees, strictly between 0 and 180.
+pub fn check_fov(fov: f32) -> Result<(), FrameError> {
+    match fov.is_finite() && fov > 0.0 && fov < 180.0 {
+        true => Ok(()),
+        false => Err((
+            "fov",
+            format!("must be between 0 and 180 degrees (got {fov})"),
+        )),
+    }
 }
 
 /// The unit sphere scaled by `radius` around `center`.

@@ -4,7 +4,7 @@
 use super::file::{self, ObjectSection};
 use super::model::{Mesh, SceneObject, Shape};
 use super::resolve::{Placed, Resolver, list_or_none};
-use super::{models, transform};
+use super::{frames, models, transform};
 use crate::error::Result;
 use glam::{Mat4, Vec2, Vec3};
 use std::collections::HashMap;
@@ -46,8 +46,7 @@ impl Resolver<'_> {
             ObjectSection::Sphere { center, radius, .. } => {
                 let c = self.vec3(span.clone(), &field("center"), *center)?;
                 let r = self.positive(span.clone(), &field("radius"), *radius)?;
-                let frame = Mat4::from_translation(c) * Mat4::from_scale(Vec3::splat(r));
-                place(Shape::Sphere, frame, false, self);
+                place(Shape::Sphere, frames::sphere(c, r), false, self);
             }
             ObjectSection::Cylinder {
                 base,
@@ -59,21 +58,8 @@ impl Resolver<'_> {
                 let b = self.vec3(span.clone(), &field("base"), *base)?;
                 let t = self.vec3(span.clone(), &field("top"), *top)?;
                 let r = self.positive(span.clone(), &field("radius"), *radius)?;
-                let axis = t - b;
-                if axis.length_squared() == 0.0 {
-                    return Err(self.invalid(
-                        span,
-                        field("top"),
-                        "equals `base`: the cylinder has no height",
-                    ));
-                }
-                let (u, w) = axis.normalize().any_orthonormal_pair();
-                let frame = Mat4::from_cols(
-                    (u * r).extend(0.0),
-                    (w * r).extend(0.0),
-                    axis.extend(0.0),
-                    b.extend(1.0),
-                );
+                let frame = frames::cylinder(b, t, r)
+                    .map_err(|(f, m)| self.invalid(span.clone(), field(f), m))?;
                 place(Shape::Cylinder { caps: *caps }, frame, false, self);
             }
             ObjectSection::Quad {
@@ -85,35 +71,15 @@ impl Resolver<'_> {
                 let c = self.vec3(span.clone(), &field("corner"), *corner)?;
                 let u = self.vec3(span.clone(), &field("edge_u"), *edge_u)?;
                 let v = self.vec3(span.clone(), &field("edge_v"), *edge_v)?;
-                let n = u.cross(v);
-                if n.length_squared() <= f32::MIN_POSITIVE {
-                    return Err(self.invalid(
-                        span,
-                        field("edge_v"),
-                        "is parallel to `edge_u` (or one is zero): the quad has no area",
-                    ));
-                }
-                let frame = Mat4::from_cols(
-                    u.extend(0.0),
-                    v.extend(0.0),
-                    n.normalize().extend(0.0),
-                    c.extend(1.0),
-                );
+                let frame = frames::quad(c, u, v)
+                    .map_err(|(f, m)| self.invalid(span.clone(), field(f), m))?;
                 place(Shape::Quad, frame, false, self);
             }
             ObjectSection::Plane { point, normal, .. } => {
                 let p = self.vec3(span.clone(), &field("point"), *point)?;
                 let n = self.vec3(span.clone(), &field("normal"), *normal)?;
-                if n.length_squared() == 0.0 {
-                    return Err(self.invalid(span, field("normal"), "must not be zero"));
-                }
-                let n = n.normalize();
-                // u along the world axis least aligned with n (x for a floor), v = u x n.
-                let reference = if n.x.abs() < 0.9 { Vec3::X } else { Vec3::Z };
-                let u = (reference - n * n.dot(reference)).normalize();
-                let v = u.cross(n);
-                let frame =
-                    Mat4::from_cols(u.extend(0.0), v.extend(0.0), n.extend(0.0), p.extend(1.0));
+                let frame = frames::plane(p, n)
+                    .map_err(|(f, m)| self.invalid(span.clone(), field(f), m))?;
                 place(Shape::Plane, frame, false, self);
             }
             ObjectSection::Triangle { vertices, .. } => {

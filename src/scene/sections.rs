@@ -72,42 +72,17 @@ impl Resolver<'_> {
         let position = self.vec3(span.clone(), "camera.position", c.position)?;
         let look_at = self.vec3(span.clone(), "camera.look_at", c.look_at)?;
         let up = self.vec3(span.clone(), "camera.up", c.up)?;
-        if !(c.fov.is_finite() && c.fov > 0.0 && c.fov < 180.0) {
-            return Err(self.invalid(
-                span,
-                "camera.fov",
-                format!("must be between 0 and 180 degrees (got {})", c.fov),
-            ));
+        if let Err((field, message)) = super::frames::check_fov(c.fov) {
+            return Err(self.invalid(span, format!("camera.{field}"), message));
         }
         let m = self.transform(span.clone(), "camera.transform", &c.transform)?;
-        let position_w = transform::point(&m, position);
-        let forward = transform::vector(&m, look_at - position);
-        let up = transform::vector(&m, up);
-        if forward.length_squared() == 0.0 {
-            return Err(self.invalid(
-                span,
-                "camera.look_at",
-                "equals `position`: the camera has no view direction",
-            ));
-        }
-        let forward = forward.normalize();
-        let right = forward.cross(up);
-        if right.length_squared() < 1e-12 * up.length_squared().max(1e-30)
-            || up.length_squared() == 0.0
-        {
-            return Err(self.invalid(
-                span,
-                "camera.up",
-                "is parallel to the view direction (or zero)",
-            ));
-        }
-        let up = right.normalize().cross(forward);
-        Ok(Camera {
-            position: position_w,
-            forward,
-            up,
-            fov: c.fov,
-        })
+        super::frames::camera(
+            transform::point(&m, position),
+            transform::vector(&m, look_at - position),
+            transform::vector(&m, up),
+            c.fov,
+        )
+        .map_err(|(field, message)| self.invalid(span, format!("camera.{field}"), message))
     }
 
     /// `[sampling]`, checked.
