@@ -128,29 +128,8 @@ impl Default for SamplingSettings {
     }
 }
 
-/// Encode a linear value as sRGB in [0, 1].
-pub fn linear_to_srgb(x: f32) -> f32 {
-    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// Decode an sRGB value in [0, 1] to linear.
-pub fn srgb_to_linear(x: f32) -> f32 {
-    if x <= 0.040_45 {
-        x / 12.92
-    } else {
-        ((x + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// Encode a linear value as an 8-bit sRGB value.
-pub fn linear_to_srgb8(x: f32) -> u8 {
-    (linear_to_srgb(x) * 255.0 + 0.5) as u8
-}
+/// The sRGB transfer curve (it lives with the images, in [`crate::image`]).
+pub use crate::image::{linear_to_srgb, linear_to_srgb8, srgb_to_linear};
 
 /// Most points of one Poisson disk pattern; samples beyond it reuse the patterns with a
 /// new random toroidal shift.

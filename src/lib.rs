@@ -20,6 +20,7 @@ pub mod error;
 pub mod film;
 pub mod film_exr;
 pub mod gpu;
+pub mod image;
 pub mod interrupt;
 pub mod job;
 pub mod merge;

@@ -73,19 +73,9 @@ pub fn skip(reason: &str) {
     let _ = writeln!(std::io::stderr(), "skipping {reason}");
 }
 
-/// An 8-bit image file read back as linear RGB.
+/// An image file (PNG, EXR or HDR) read back as linear RGB.
 pub fn load_png(path: &Path) -> Rendered {
-    let img = image::open(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgb8();
-    Rendered {
-        width: img.width(),
-        height: img.height(),
-        pixels: img
-            .pixels()
-            .map(|p| p.0.map(|c| strahl::film::srgb_to_linear(c as f32 / 255.0)))
-            .collect(),
-    }
+    strahl::image::Image::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// Fail with the command's stderr unless it exited successfully.
@@ -103,17 +93,7 @@ pub fn scene(path: &str) -> Scene {
 }
 
 /// Linear RGB pixels of a render.
-pub struct Rendered {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<[f32; 3]>,
-}
-
-impl Rendered {
-    pub fn srgb8(&self) -> Vec<u8> {
-        strahl::output::to_srgb8(&self.pixels)
-    }
-}
+pub type Rendered = strahl::image::Image;
 
 pub fn render(scene: &Scene, backend: Backend) -> Rendered {
     render_with(scene, backend, &RenderOptions::default())
