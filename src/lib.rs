@@ -43,8 +43,8 @@ macro_rules! internal {
 }
 
 internal!(
-    assets, bench, buffers, bvh, cpu, decode, error, film, film_exr, frame, gpu, interrupt, job,
-    merge, model, output, progress, render, rng, scene, study, thumbnails, tile, types, view,
+    assets, bench, buffers, bvh, cpu, decode, error, film, film_exr, frame, gpu, image, interrupt,
+    job, merge, model, output, progress, render, rng, scene, study, thumbnails, tile, types, view,
 );
 
 mod api;

@@ -32,10 +32,10 @@ const LAYERS: &[&str] = &[
     "model",
     "thumbnails",
     "study",
-    "diff",
     "bench",
     "view",
     "api",
+    "diff",
     "cli",
 ];
 
