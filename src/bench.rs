@@ -8,11 +8,13 @@ use crate::error::Result;
 use crate::gpu::{GpuContext, GpuRenderer};
 use crate::render::{self, CpuRenderer, Job, RenderOptions, RenderStats, TileRenderer};
 use crate::scene::Scene;
+use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
 /// Which backend a bench row measured.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum BenchBackend {
     /// The GPU path.
     Gpu,
@@ -30,8 +32,10 @@ impl BenchBackend {
     }
 }
 
-/// One scene on one backend.
-#[derive(Clone, Debug, PartialEq)]
+/// One scene on one backend. Its JSON form ([`BenchResult::json`]) has one key per
+/// field in this order, but `width` and `height` for `resolution` and `rays_primary`,
+/// `rays_shadow`, `rays_secondary` for `rays`; seconds are rounded to 6 decimals.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BenchResult {
     /// The scene file.
     pub scene: String,
@@ -40,26 +44,36 @@ pub struct BenchResult {
     /// The device.
     pub adapter: String,
     /// Image size.
+    #[serde(flatten, serialize_with = "json::resolution")]
     pub resolution: (u32, u32),
     /// Samples per pixel.
     pub spp: u32,
     /// Reading the scene and its meshes and textures, in seconds.
+    #[serde(serialize_with = "json::fixed::<6, _, _>")]
     pub parse_s: f64,
     /// Building the BVHs and buffers, in seconds.
+    #[serde(serialize_with = "json::fixed::<6, _, _>")]
     pub build_s: f64,
     /// Creating the compute pipelines (GPU), in seconds.
+    #[serde(serialize_with = "json::fixed::<6, _, _>")]
     pub pipeline_s: f64,
     /// Uploading the scene and creating the working buffers (GPU), in seconds.
+    #[serde(serialize_with = "json::fixed::<6, _, _>")]
     pub upload_s: f64,
     /// The first frame (on lavapipe, with the driver's shader compile), in seconds.
+    #[serde(serialize_with = "json::fixed::<6, _, _>")]
     pub first_frame_s: f64,
     /// The median of the frames after the first, in seconds.
+    #[serde(serialize_with = "json::fixed::<6, _, _>")]
     pub frame_s: f64,
     /// Rays of one frame.
+    #[serde(flatten, serialize_with = "json::rays")]
     pub rays: crate::cpu::DispatchCounts,
     /// Millions of rays per second at the median frame time.
+    #[serde(serialize_with = "json::fixed::<3, _, _>")]
     pub mrays_per_s: f64,
     /// SAH cost of the largest bottom-level BVH.
+    #[serde(serialize_with = "json::fixed::<3, _, _>")]
     pub sah_cost: f32,
     /// BVH nodes.
     pub nodes: usize,
@@ -68,8 +82,10 @@ pub struct BenchResult {
     /// Triangles stored.
     pub triangles: usize,
     /// Geometry bytes per triangle (nodes, triangles, shading data).
+    #[serde(serialize_with = "json::fixed::<1, _, _>")]
     pub bytes_per_triangle: f64,
     /// Peak resident host memory of the process so far, in MiB (Linux).
+    #[serde(serialize_with = "json::fixed::<1, _, _>")]
     pub peak_host_mib: f64,
     /// The directory the GPU shaders were read from (`None`: the built-in ones).
     pub shaders: Option<String>,
@@ -77,7 +93,55 @@ pub struct BenchResult {
     pub packets: bool,
     /// With `--against-shaders`, on the second row: the median over frame pairs of the
     /// first row's frame time over this row's (above 1: this row is faster).
+    #[serde(serialize_with = "json::fixed_or_null::<4, _>")]
     pub paired_speedup: Option<f64>,
+}
+
+/// How [`BenchResult`]'s fields are written in JSON where serde's default is not it.
+mod json {
+    use serde::ser::{SerializeStruct as _, Serializer};
+
+    /// `x` rounded to `D` decimals (non-finite: `null`).
+    fn rounded<const D: i32>(x: f64) -> f64 {
+        let scale = 10f64.powi(D);
+        (x * scale).round() / scale
+    }
+
+    /// A number rounded to `D` decimals.
+    pub fn fixed<const D: i32, T: Copy + Into<f64>, S: Serializer>(
+        x: &T,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(rounded::<D>((*x).into()))
+    }
+
+    /// A number rounded to `D` decimals, or `null`.
+    pub fn fixed_or_null<const D: i32, S: Serializer>(
+        x: &Option<f64>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        match x {
+            Some(x) => s.serialize_f64(rounded::<D>(*x)),
+            None => s.serialize_none(),
+        }
+    }
+
+    /// `width` and `height`.
+    pub fn resolution<S: Serializer>(r: &(u32, u32), s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_struct("Resolution", 2)?;
+        m.serialize_field("width", &r.0)?;
+        m.serialize_field("height", &r.1)?;
+        m.end()
+    }
+
+    /// `rays_primary`, `rays_shadow` and `rays_secondary`.
+    pub fn rays<S: Serializer>(r: &crate::cpu::DispatchCounts, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_struct("Rays", 3)?;
+        m.serialize_field("rays_primary", &r.primary)?;
+        m.serialize_field("rays_shadow", &r.shadow)?;
+        m.serialize_field("rays_secondary", &r.secondary)?;
+        m.end()
+    }
 }
 
 /// Peak resident memory of this process in MiB, from /proc/self/status (0 elsewhere).
@@ -307,53 +371,14 @@ pub fn bench_against(
     Ok([row_a, row_b])
 }
 
-fn json_string(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out + "\""
-}
-
 impl BenchResult {
-    /// One JSON object (one line) with the keys `scene, backend, adapter, build_s,
-    /// first_frame_s, frame_s, rays_primary, rays_shadow, rays_secondary, mrays_per_s`
-    /// and the other numbers.
+    /// One JSON object (one line) with the keys `scene, backend, adapter, width, height,
+    /// spp, parse_s, build_s, pipeline_s, upload_s, first_frame_s, frame_s,
+    /// rays_primary, rays_shadow, rays_secondary, mrays_per_s, sah_cost, nodes,
+    /// leaf_histogram, triangles, bytes_per_triangle, peak_host_mib, shaders, packets,
+    /// paired_speedup`, in that order (see [`BenchResult`]'s fields).
     pub fn json(&self) -> String {
-        format!(
-            "{{\"scene\":{},\"backend\":\"{}\",\"adapter\":{},\"width\":{},\"height\":{},\"spp\":{},\"parse_s\":{:.6},\"build_s\":{:.6},\"pipeline_s\":{:.6},\"upload_s\":{:.6},\"first_frame_s\":{:.6},\"frame_s\":{:.6},\"rays_primary\":{},\"rays_shadow\":{},\"rays_secondary\":{},\"mrays_per_s\":{:.3},\"sah_cost\":{:.3},\"nodes\":{},\"leaf_histogram\":{:?},\"triangles\":{},\"bytes_per_triangle\":{:.1},\"peak_host_mib\":{:.1},\"shaders\":{},\"packets\":{},\"paired_speedup\":{}}}",
-            json_string(&self.scene),
-            self.backend.name(),
-            json_string(&self.adapter),
-            self.resolution.0,
-            self.resolution.1,
-            self.spp,
-            self.parse_s,
-            self.build_s,
-            self.pipeline_s,
-            self.upload_s,
-            self.first_frame_s,
-            self.frame_s,
-            self.rays.primary,
-            self.rays.shadow,
-            self.rays.secondary,
-            self.mrays_per_s,
-            self.sah_cost,
-            self.nodes,
-            self.leaf_histogram,
-            self.triangles,
-            self.bytes_per_triangle,
-            self.peak_host_mib,
-            self.shaders.as_deref().map_or("null".into(), json_string),
-            self.packets,
-            self.paired_speedup
-                .map_or("null".into(), |x| format!("{x:.4}"))
-        )
+        serde_json::to_string(self).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
     }
 
     /// A readable block of lines.

@@ -13,6 +13,7 @@ pub mod assets;
 pub mod bench;
 pub mod buffers;
 pub mod bvh;
+pub mod cli;
 pub mod cpu;
 pub mod decode;
 pub mod diff;
