@@ -32,10 +32,15 @@ pub(crate) fn completions(shell: clap_complete::Shell) -> anyhow::Result<()> {
         .context("writing the script to stdout")
 }
 
-/// One page in roff.
-fn page(cmd: clap::Command) -> anyhow::Result<Vec<u8>> {
+/// The page of one command (its footer names strahl's version, as the main page's does).
+fn man_page(cmd: clap::Command) -> clap_mangen::Man {
+    clap_mangen::Man::new(cmd).source(format!("strahl {}", env!("CARGO_PKG_VERSION")))
+}
+
+/// A page in roff.
+fn render(man: &clap_mangen::Man) -> anyhow::Result<Vec<u8>> {
     let mut roff = Vec::new();
-    clap_mangen::Man::new(cmd).render(&mut roff)?;
+    man.render(&mut roff)?;
     Ok(roff)
 }
 
@@ -45,9 +50,9 @@ fn write_pages(cmd: &clap::Command, dir: &Path) -> anyhow::Result<()> {
     for sub in cmd.get_subcommands().filter(|s| !s.is_hide_set()) {
         write_pages(sub, dir)?;
     }
-    let man = clap_mangen::Man::new(cmd.clone());
+    let man = man_page(cmd.clone());
     let path = dir.join(man.get_filename());
-    let roff = page(cmd.clone())?;
+    let roff = render(&man)?;
     let mut file = AtomicFile::create(&path)?;
     std::io::Write::write_all(file.writer(), &roff)
         .with_context(|| format!("writing {}", path.display()))?;
@@ -61,7 +66,7 @@ pub(crate) fn man(args: ManArgs) -> anyhow::Result<()> {
     let cmd = command();
     match &args.dir {
         None => {
-            std::io::Write::write_all(&mut std::io::stdout(), &page(cmd)?)
+            std::io::Write::write_all(&mut std::io::stdout(), &render(&man_page(cmd))?)
                 .context("writing the page to stdout")?;
         }
         Some(dir) => {
