@@ -41,7 +41,8 @@ pub enum Encoding {
     Srgb,
 }
 
-/// An RGB image of `f32` values: linear unless it was read with [`Encoding::Srgb`].
+/// An RGB image of `f32` values: linear unless it was read as sRGB-encoded values
+/// (`Encoding::Srgb`; what `strahl diff` compares).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
     /// Width.

@@ -25,8 +25,9 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Without `internals`, items that only strahl's tests and benchmarks reach are dead to
-// rustc; with it (every test build) everything is reachable, as before the split.
-#![cfg_attr(not(feature = "internals"), allow(dead_code))]
+// rustc (and their re-exports unused); with it (every test build, where clippy runs)
+// everything is reachable and both lints see what they saw before.
+#![cfg_attr(not(feature = "internals"), allow(dead_code, unused_imports))]
 
 /// Declares internal modules: `pub` (hidden from the docs) with the `internals` feature,
 /// `pub(crate)` without it.
@@ -48,6 +49,7 @@ internal!(
 );
 
 mod api;
+pub mod cli;
 pub mod diff;
 
 pub use api::*;

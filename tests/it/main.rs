@@ -11,6 +11,7 @@ mod api;
 mod bad_input;
 mod bvh;
 mod cli;
+mod cli_tools;
 mod closed_form;
 mod farm_recipe;
 mod fuzz;
