@@ -180,22 +180,57 @@ pub fn render_scene_with_progress(
     options: &RenderOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<(Film, RenderStats, String)> {
+    let watch = SceneWatch {
+        aovs: false,
+        progress,
+        stop: &|| false,
+    };
+    render_scene_watched(scene, accel, backend, options, watch)
+}
+
+/// What a caller of [`render_scene_watched`] watches and decides.
+pub struct SceneWatch<'a> {
+    /// Compute the AOVs too.
+    pub aovs: bool,
+    /// Called with the number of samples finished as they finish.
+    pub progress: &'a mut dyn FnMut(u64),
+    /// Asked after every tile; true stops the render with [`crate::Error::Cancelled`].
+    pub stop: &'a dyn Fn() -> bool,
+}
+
+/// [`render_scene`] with AOVs, progress and a way to stop between tiles.
+pub fn render_scene_watched(
+    scene: &Scene,
+    accel: &crate::buffers::AccelOptions,
+    backend: Backend,
+    options: &RenderOptions,
+    watch: SceneWatch,
+) -> Result<(Film, RenderStats, String)> {
     let buffers = SceneBuffers::build(scene, accel)?;
     let (width, height) = (scene.image.width, scene.image.height);
-    let frame = frame(
+    let frame = frame_with_aovs(
         scene,
         &buffers,
         width,
         height,
         scene.image.max_depth,
         &scene.sampling,
+        watch.aovs,
     );
     let job = Job::whole(width, height, &scene.sampling, options);
-    let mut film = Film::new(job.window, false);
+    let mut film = Film::new(job.window, watch.aovs);
+    let stop = watch.stop;
     let mut sink = |tile: &Window, pixels: &TileFilm| {
         film.put(tile, pixels);
-        Ok(())
+        match stop() {
+            true => Err(crate::Error::Cancelled),
+            false => Ok(()),
+        }
     };
+    if stop() {
+        return Err(crate::Error::Cancelled);
+    }
+    let progress = watch.progress;
     let (stats, device) = match backend {
         Backend::Gpu(ctx) => {
             let (mut r, options) = crate::gpu::GpuRenderer::new(ctx, &buffers, &frame, options)?;

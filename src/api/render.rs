@@ -3,12 +3,12 @@
 
 use super::Scene;
 use super::image::Image;
-use crate::buffers::{AccelOptions, SceneBuffers};
-use crate::cpu::{CpuRenderer, Traversal};
-use crate::error::{Error, Result};
-use crate::gpu::{GpuContext, GpuRenderer};
-use crate::render::Job;
-use crate::tile::{Film, RenderOptions as Tiling, TileFilm, TileRenderer, Window};
+use crate::buffers::AccelOptions;
+use crate::cpu::Traversal;
+use crate::error::Result;
+use crate::gpu::GpuContext;
+use crate::render::{SceneWatch, render_scene_watched};
+use crate::tile::RenderOptions as Tiling;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -36,7 +36,7 @@ impl Cancel {
         Self::default()
     }
 
-    /// Ask every render holding this token to stop; they return [`Error::Cancelled`].
+    /// Ask every render holding this token to stop; they return [`crate::Error::Cancelled`].
     pub fn cancel(&self) {
         self.0.store(true, Ordering::Relaxed);
     }
@@ -98,34 +98,21 @@ impl Renderer {
     /// [`render`](Self::render) with AOVs, progress or cancellation.
     pub fn render_with(&self, scene: &Scene, options: RenderOptions) -> Result<Image> {
         let scene = &scene.inner;
-        let buffers = SceneBuffers::build(scene, &AccelOptions::default())?;
-        let (width, height) = (scene.image.width, scene.image.height);
-        let frame = crate::frame::frame_with_aovs(
-            scene,
-            &buffers,
-            width,
-            height,
-            scene.image.max_depth,
-            &scene.sampling,
-            options.aovs,
-        );
         let mut tiling = Tiling::default();
         let watched = options.progress.is_some() || options.cancel.is_some();
-        if watched
-            && self
-                .gpu
-                .as_ref()
-                .is_none_or(|g| g.info.device_type == wgpu::DeviceType::Cpu)
-        {
+        let cpu_like = self
+            .gpu
+            .as_ref()
+            .is_none_or(|g| g.info.device_type == wgpu::DeviceType::Cpu);
+        if watched && cpu_like {
             // Small tiles on the CPU and lavapipe, so progress moves and a cancel is seen
             // within a fraction of a second (the image does not change).
             let batch = tiling.batch_spp.min(scene.sampling.spp.max(1));
             tiling.tile_size = crate::tile::progress_tile(batch);
         }
-        let job = Job::whole(width, height, &scene.sampling, &tiling);
-        let total = job.total_samples().max(1) as f64;
-        let mut film = Film::new(job.window, options.aovs);
-        let cancel = options.cancel.clone();
+        let total = (scene.image.width as u64 * scene.image.height as u64)
+            .saturating_mul(scene.sampling.spp as u64)
+            .max(1) as f64;
         let mut report = options.progress;
         let mut done = 0u64;
         let mut progress = |n: u64| {
@@ -134,33 +121,19 @@ impl Renderer {
                 report((done as f64 / total).min(1.0));
             }
         };
-        let mut sink = |tile: &Window, tile_film: &TileFilm| {
-            film.put(tile, tile_film);
-            match &cancel {
-                Some(c) if c.is_cancelled() => Err(Error::Cancelled),
-                _ => Ok(()),
-            }
+        let cancel = options.cancel;
+        let stop = || cancel.as_ref().is_some_and(Cancel::is_cancelled);
+        let backend = match &self.gpu {
+            Some(ctx) => crate::render::Backend::Gpu(ctx),
+            None => crate::render::Backend::Cpu(Traversal::Bvh),
         };
-        if cancel.as_ref().is_some_and(Cancel::is_cancelled) {
-            return Err(Error::Cancelled);
-        }
-        let (mut renderer, job): (Box<dyn TileRenderer + '_>, Job) = match &self.gpu {
-            Some(ctx) => {
-                // The GPU renderer may shrink tiles and batches to fit the device.
-                let (r, fitted) = GpuRenderer::new(ctx, &buffers, &frame, &tiling)?;
-                let job = Job {
-                    options: fitted,
-                    ..job
-                };
-                (Box::new(r), job)
-            }
-            None => (
-                Box::new(CpuRenderer::new(&buffers, &frame, Traversal::Bvh)),
-                job,
-            ),
+        let watch = SceneWatch {
+            aovs: options.aovs,
+            progress: &mut progress,
+            stop: &stop,
         };
-        crate::render::render(renderer.as_mut(), &job, &mut progress, &mut sink)?;
-        drop(renderer);
-        Ok(Image::from_film(width, height, film))
+        let (film, _, _) =
+            render_scene_watched(scene, &AccelOptions::default(), backend, &tiling, watch)?;
+        Ok(Image::from_film(scene.image.width, scene.image.height, film))
     }
 }
