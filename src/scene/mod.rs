@@ -22,6 +22,7 @@ pub mod model;
 pub mod models;
 pub mod obj;
 mod obj_lines;
+mod obj_mtl;
 mod objects;
 pub mod ply;
 mod position;
