@@ -5,10 +5,12 @@
 mod builder;
 mod image;
 mod render;
+mod types;
 
-pub use builder::{Camera, Light, Material, MaterialId, Mesh, MeshId, SceneBuilder};
+pub use builder::SceneBuilder;
 pub use image::Image;
 pub use render::{Backend, Cancel, RenderOptions, Renderer};
+pub use types::{Camera, Light, Material, MaterialId, Mesh, MeshId};
 
 use crate::error::{Error, Result};
 use std::path::Path;

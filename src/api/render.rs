@@ -134,6 +134,10 @@ impl Renderer {
         };
         let (film, _, _) =
             render_scene_watched(scene, &AccelOptions::default(), backend, &tiling, watch)?;
-        Ok(Image::from_film(scene.image.width, scene.image.height, film))
+        Ok(Image::from_film(
+            scene.image.width,
+            scene.image.height,
+            film,
+        ))
     }
 }
