@@ -101,14 +101,14 @@ pub struct BenchResult {
 mod json {
     use serde::ser::{SerializeStruct as _, Serializer};
 
-    /// `x` rounded to `D` decimals (non-finite: `null`).
-    fn rounded<const D: i32>(x: f64) -> f64 {
-        let scale = 10f64.powi(D);
-        (x * scale).round() / scale
+    /// `x` rounded to `D` decimals as `format!("{x:.D}")` rounds (ties to even);
+    /// non-finite numbers are written as `null`.
+    fn rounded<const D: usize>(x: f64) -> f64 {
+        format!("{x:.D$}").parse().unwrap_or(x)
     }
 
     /// A number rounded to `D` decimals.
-    pub fn fixed<const D: i32, T: Copy + Into<f64>, S: Serializer>(
+    pub fn fixed<const D: usize, T: Copy + Into<f64>, S: Serializer>(
         x: &T,
         s: S,
     ) -> Result<S::Ok, S::Error> {
@@ -116,7 +116,7 @@ mod json {
     }
 
     /// A number rounded to `D` decimals, or `null`.
-    pub fn fixed_or_null<const D: i32, S: Serializer>(
+    pub fn fixed_or_null<const D: usize, S: Serializer>(
         x: &Option<f64>,
         s: S,
     ) -> Result<S::Ok, S::Error> {
@@ -378,7 +378,9 @@ impl BenchResult {
     /// leaf_histogram, triangles, bytes_per_triangle, peak_host_mib, shaders, packets,
     /// paired_speedup`, in that order (see [`BenchResult`]'s fields).
     pub fn json(&self) -> String {
-        serde_json::to_string(self).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+        // Plain numbers, strings and lists: serializing cannot fail, but say so if it did.
+        serde_json::to_string(self)
+            .unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }).to_string())
     }
 
     /// A readable block of lines.

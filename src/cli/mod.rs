@@ -121,7 +121,8 @@ fn usage_error(e: &clap::Error) -> ExitCode {
     if !e.use_stderr() {
         return ExitCode::SUCCESS;
     }
-    ExitCode::from(match std::env::args().nth(1).as_deref() {
+    let subcommand = std::env::args_os().nth(1);
+    ExitCode::from(match subcommand.as_ref().and_then(|s| s.to_str()) {
         Some("diff") => DIFF_ERROR,
         Some("thumbnails") => THUMBNAILS_ERROR,
         _ => 1,

@@ -78,7 +78,7 @@ pub(crate) struct RenderArgs {
     /// How the BVH is built.
     #[arg(long, value_enum, default_value_t = BvhChoice::Sah)]
     bvh: BvhChoice,
-    /// Side of the square tiles rendered per dispatch in pixels, 1 to 4096 (0: 512 on
+    /// Side of the square tiles rendered per dispatch in pixels, 0 to 4096 (0: 512 on
     /// GPUs and the CPU backend, 2048 on CPU adapters such as lavapipe).
     #[arg(long, default_value_t = 0, value_parser = value_parser!(u32).range(0..=MAX_TILE_SIZE as i64))]
     tile_size: u32,
