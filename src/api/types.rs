@@ -1,4 +1,4 @@
-//! The values a [`SceneBuilder`](super::SceneBuilder) takes: camera, materials, lights
+//! The values a [`SceneBuilder`](super::SceneBuilder)(super::SceneBuilder) takes: camera, materials, lights
 //! and meshes as plain arrays (`[f32; 3]`, so any vector type converts), and the ids it
 //! hands back.
 
@@ -133,10 +133,10 @@ pub struct Mesh {
     pub uvs: Vec<[f32; 2]>,
 }
 
-/// A material added to a [`SceneBuilder`].
+/// A material added to a [`SceneBuilder`](super::SceneBuilder).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MaterialId(pub(super) u32);
 
-/// A mesh added to a [`SceneBuilder`], to place with [`SceneBuilder::instance`].
+/// A mesh added to a [`SceneBuilder`](super::SceneBuilder), to place with [`SceneBuilder::instance`](super::SceneBuilder::instance).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MeshId(pub(super) usize);
