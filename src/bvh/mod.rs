@@ -2,6 +2,7 @@
 //! flattening depth-first into 32-byte [`BvhNode`]s, siblings side by side.
 
 mod build;
+mod flatten;
 pub mod packed;
 
 pub use build::build;
