@@ -5,7 +5,7 @@ use std::time::Instant;
 use strahl::job::{BackendChoice, RenderRequest, run};
 use strahl::output::Aovs;
 use strahl::progress::ProgressMode;
-use strahl::render::{RenderOptions, Window};
+use strahl::tile::{RenderOptions, Window};
 
 /// Peak resident memory of this process in MiB (Linux), from /proc/self/status.
 fn peak_rss_mib() -> Option<f64> {

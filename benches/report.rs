@@ -14,8 +14,9 @@ use std::time::Instant;
 use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::cpu::Traversal;
 use strahl::gpu::GpuContext;
-use strahl::render::{Backend, RenderOptions, render_scene};
+use strahl::render::{Backend, render_scene};
 use strahl::scene::{Mesh, Scene, SceneObject, Shape};
+use strahl::tile::RenderOptions;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

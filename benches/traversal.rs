@@ -8,7 +8,6 @@ use std::hint::black_box;
 use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::cpu::intersect::T_INF;
 use strahl::cpu::{SceneView, Traversal};
-use strahl::render;
 use strahl::scene::Scene;
 
 /// A scene of one 100k-triangle torus, written as an OBJ under target/.
@@ -75,7 +74,7 @@ fn camera_rays(scene: &Scene) -> Vec<(Vec3, Vec3)> {
 
 fn bench_scene(c: &mut Criterion, name: &str, scene: &Scene) {
     let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
-    let frame = render::frame(scene, &buffers, 128, 96, 0, &scene.sampling);
+    let frame = strahl::frame::frame(scene, &buffers, 128, 96, 0, &scene.sampling);
     let view = SceneView::new(&buffers, &frame, Traversal::Bvh);
     let rays = camera_rays(scene);
     let light = Vec3::new(1.0, 3.0, 1.0);

@@ -6,7 +6,9 @@ use crate::buffers::{AccelOptions, SceneBuffers};
 use crate::cpu::Traversal;
 use crate::error::Result;
 use crate::gpu::{GpuContext, GpuRenderer};
-use crate::render::{self, CpuRenderer, Job, RenderOptions, RenderStats, TileRenderer};
+use crate::cpu::CpuRenderer;
+use crate::render::{self, Job};
+use crate::tile::{RenderOptions, RenderStats, TileRenderer};
 use crate::scene::Scene;
 use serde::Serialize;
 use std::path::Path;
@@ -170,7 +172,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 struct Prepared {
     scene: Scene,
     buffers: SceneBuffers,
-    frame: render::Frame,
+    frame: crate::frame::Frame,
     parse_s: f64,
     build_s: f64,
 }
@@ -183,7 +185,7 @@ fn prepare(path: &Path, accel: &AccelOptions) -> Result<Prepared> {
     let buffers = SceneBuffers::build(&scene, accel)?;
     let build_s = t.elapsed().as_secs_f64();
     let (w, h) = (scene.image.width, scene.image.height);
-    let frame = render::frame(
+    let frame = crate::frame::frame(
         &scene,
         &buffers,
         w,

@@ -8,13 +8,9 @@ use crate::film::SamplingSettings;
 use crate::scene::Scene;
 use std::time::Instant;
 
-pub use crate::cpu::CpuRenderer;
-pub use crate::frame::{Features, Frame, frame, frame_with_aovs};
-pub use crate::tile::{
-    AUTO_TILE, CPU_ADAPTER_TILE, DispatchCounts, Film, GPU_TILE, PROGRESS_PIECE_SAMPLES,
-    RenderOptions, RenderStats, TileFilm, TileRenderer, Window, batches, filter_reach,
-    progress_tile, tile_batch,
-};
+use crate::cpu::CpuRenderer;
+use crate::frame::frame_with_aovs;
+use crate::tile::{Film, RenderOptions, RenderStats, TileFilm, TileRenderer, Window, batches, filter_reach};
 
 /// What to render: the image size, the window of it, the sampling and the samples.
 #[derive(Clone, Debug, PartialEq)]

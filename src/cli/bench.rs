@@ -4,7 +4,7 @@ use super::args::{BvhChoice, arg_error, positive_f32};
 use crate::bench::{BenchBackend, bench, bench_against};
 use crate::bvh::BuildOptions;
 use crate::gpu::GpuContext;
-use crate::render::RenderOptions;
+use crate::tile::RenderOptions;
 use clap::builder::RangedU64ValueParser;
 use clap::value_parser;
 use std::path::PathBuf;

@@ -6,8 +6,8 @@ use crate::film::{FilterKind, SamplerKind, SamplingSettings};
 use crate::job::{self, RenderRequest};
 use crate::output::{Aovs, Format};
 use crate::progress::ProgressMode;
-use crate::render::{RenderOptions, Window};
 use crate::scene::{self, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SPP, Scene};
+use crate::tile::{RenderOptions, Window};
 use clap::value_parser;
 
 /// Largest `--tile-size`.

@@ -6,7 +6,8 @@ use crate::buffers::AccelOptions;
 use crate::error::{Error, Result};
 use crate::film::{FilterKind, SamplerKind, SamplingSettings};
 use crate::image::{Image, psnr, rmse};
-use crate::render::{Backend, RenderOptions, render_scene_with_progress};
+use crate::render::{Backend, render_scene_with_progress};
+use crate::tile::RenderOptions;
 use crate::scene::Scene;
 
 /// Render a scene at the given size with the given sampling.
@@ -22,14 +23,14 @@ fn render(
     scene.image.height = height;
     scene.sampling = sampling;
     let options = RenderOptions {
-        tile_size: crate::render::AUTO_TILE,
+        tile_size: crate::tile::AUTO_TILE,
         batch_spp: 64,
     };
     let (film, _, _) = progress::with(|report| {
         let options = match report {
             // Tiles do not change the image, only how often progress moves.
             Some(_) => RenderOptions {
-                tile_size: crate::render::progress_tile(options.batch_spp),
+                tile_size: crate::tile::progress_tile(options.batch_spp),
                 ..options
             },
             None => options,

@@ -8,9 +8,9 @@ use crate::cpu::{DispatchCounts, Traversal};
 use crate::film::{FilterKind, SamplerKind, SamplingSettings};
 use crate::gpu::{GpuContext, GpuRenderer};
 use crate::output::{Aovs, ImageWriter, OutputSpec};
-use crate::render::{
-    self, CpuRenderer, Film, Frame, RenderOptions, TileRenderer, Window, batches, filter_reach,
-};
+use crate::cpu::CpuRenderer;
+use crate::frame::Frame;
+use crate::tile::{Film, RenderOptions, TileRenderer, Window, batches, filter_reach};
 use crate::scene::{Camera, Scene};
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -235,7 +235,7 @@ impl Refiner {
         let (w, h) = ((width / scale).max(1), (height / scale).max(1));
         let mut scene = self.scene.clone();
         scene.camera = camera.clone();
-        let frame = render::frame_with_aovs(
+        let frame = crate::frame::frame_with_aovs(
             &scene,
             &self.buffers,
             w,

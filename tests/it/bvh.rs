@@ -9,7 +9,6 @@ use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::bvh::{BuildOptions, SplitMethod};
 use strahl::cpu::intersect::{NO_HIT, T_INF};
 use strahl::cpu::{SceneView, Traversal};
-use strahl::render;
 use strahl::scene::Scene;
 
 struct Rng(u32);
@@ -99,7 +98,7 @@ point = [0.0, -4.0, 0.0]
 
 fn check_against_brute_force(scene: &Scene, accel: &AccelOptions, rays: usize) {
     let buffers = SceneBuffers::build(scene, accel).unwrap();
-    let frame = render::frame(scene, &buffers, 64, 64, 0, &scene.sampling);
+    let frame = strahl::frame::frame(scene, &buffers, 64, 64, 0, &scene.sampling);
     let bvh = SceneView::new(&buffers, &frame, Traversal::Bvh);
     let brute = SceneView::new(&buffers, &frame, Traversal::BruteForce);
     let mut rng = Rng(12345);
@@ -189,7 +188,7 @@ fn packed_bvh_matches_brute_force() {
         let mut accel = AccelOptions::default();
         accel.blas.max_leaf_size = max_leaf;
         let buffers = SceneBuffers::build(&scene, &accel).unwrap();
-        let frame = render::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
+        let frame = strahl::frame::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
         assert!(
             frame.features.packed_nodes && !frame.features.two_level,
             "the packed path is taken"

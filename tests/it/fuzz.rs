@@ -10,8 +10,9 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::time::{Duration, Instant};
 use strahl::buffers::{AccelOptions, SceneBuffers};
-use strahl::render::{Backend, RenderOptions};
+use strahl::render::Backend;
 use strahl::scene::Scene;
+use strahl::tile::RenderOptions;
 
 /// Abort the whole test binary if a case hangs.
 fn watchdog(limit: Duration) -> std::sync::mpsc::Sender<()> {

@@ -38,7 +38,8 @@ fn example_scenes_match_on_gpu_and_cpu() {
 #[test]
 fn ray_counts_match_on_gpu_and_cpu() {
     use strahl::buffers::AccelOptions;
-    use strahl::render::{RenderOptions, render_scene};
+    use strahl::render::render_scene;
+    use strahl::tile::RenderOptions;
     let Some(gpu) = common::gpu() else { return };
     let options = RenderOptions {
         tile_size: 48,

@@ -8,8 +8,9 @@ use crate::common;
 
 use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::gpu::GpuContext;
-use strahl::render::{Backend, RenderOptions, render_scene};
+use strahl::render::{Backend, render_scene};
 use strahl::scene::Scene;
+use strahl::tile::RenderOptions;
 
 /// A torus over a floor (half of it: the image shows its edge) at an image size that is no multiple of 8, seen from where
 /// much of the image is background, lit from the side (half the torus faces away from
@@ -86,7 +87,7 @@ const FLOORS: [(&str, &str); 3] = [
 /// Whether `ctx` traces `scene` with the row packets.
 fn takes_packets(ctx: &GpuContext, scene: &Scene) -> bool {
     let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
-    let frame = strahl::render::frame(
+    let frame = strahl::frame::frame(
         scene,
         &buffers,
         scene.image.width,

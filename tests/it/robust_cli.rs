@@ -241,7 +241,7 @@ fn a_time_limit_is_kept() {
         let mut scene = common::scene(SCENE);
         scene.sampling.spp = 256;
         let request = RenderRequest {
-            window: strahl::render::Window::full(scene.image.width, scene.image.height),
+            window: strahl::tile::Window::full(scene.image.width, scene.image.height),
             scene,
             output: d.join(format!("{backend}.png")),
             sample_first: 0,

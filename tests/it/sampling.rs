@@ -7,7 +7,8 @@ use crate::common;
 use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::cpu::reconstruct::{filter_1d, reconstruct_pixel};
 use strahl::film::{FilterKind, SamplerKind, SamplingSettings};
-use strahl::render::{self, Backend, RenderOptions, Window};
+use strahl::render::Backend;
+use strahl::tile::{RenderOptions, Window};
 use strahl::types::{FilmPixel, Params, Sample};
 
 #[test]
@@ -24,7 +25,7 @@ fn gpu_and_cpu_place_samples_identically() {
             seed: 7,
             ..Default::default()
         };
-        let frame = render::frame(&scene, &buffers, 40, 30, 1, &sampling);
+        let frame = strahl::frame::frame(&scene, &buffers, 40, 30, 1, &sampling);
         let (mut r, _) =
             strahl::gpu::GpuRenderer::new(gpu, &buffers, &frame, &RenderOptions::default())
                 .unwrap();
@@ -196,7 +197,7 @@ fn samples(spp: u32, f: impl Fn(f32, f32) -> f32) -> (Vec<Sample>, strahl::types
     };
     (
         out,
-        render::tile_batch(&centre, &Window::full(3, 3), 0, spp),
+        strahl::tile::tile_batch(&centre, &Window::full(3, 3), 0, spp),
     )
 }
 

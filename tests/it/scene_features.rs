@@ -7,8 +7,9 @@ use crate::common;
 use glam::Vec3;
 use std::process::Command;
 use strahl::buffers::{AccelOptions, SceneBuffers};
-use strahl::render::{Backend, RenderOptions};
+use strahl::render::Backend;
 use strahl::scene::Scene;
+use strahl::tile::RenderOptions;
 
 #[test]
 fn everything_at_once_matches_on_gpu_and_cpu_at_every_depth() {

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use strahl::buffers::{AccelOptions, SceneBuffers};
 use strahl::cpu::intersect::{NO_HIT, T_INF};
 use strahl::cpu::{SceneView, Traversal};
-use strahl::render::{self, Backend};
+use strahl::render::Backend;
 use strahl::scene::Scene;
 
 /// `../shared/NAME` beside the repository, or `None` with the reason printed.
@@ -91,7 +91,7 @@ fn real_meshes_trace_the_same_with_and_without_the_bvh() {
         let scene = Scene::from_toml(&toml, &common::output_dir().join("shared-models.toml"))
             .unwrap_or_else(|e| panic!("{file}: {e}"));
         let buffers = SceneBuffers::build(&scene, &AccelOptions::default()).unwrap();
-        let frame = render::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
+        let frame = strahl::frame::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
         assert!(
             frame.features.packed_nodes,
             "{file}: the packed path is taken"

@@ -8,8 +8,9 @@ use std::sync::OnceLock;
 use strahl::buffers::AccelOptions;
 use strahl::cpu::Traversal;
 use strahl::gpu::GpuContext;
-use strahl::render::{Backend, RenderOptions, render_scene};
+use strahl::render::{Backend, render_scene};
 use strahl::scene::Scene;
+use strahl::tile::RenderOptions;
 
 /// The repository root.
 pub fn root() -> PathBuf {
