@@ -69,6 +69,33 @@ fn reflect_dir(dir: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return dir - 2.0 * dot(dir, n) * n;
 }
 
+// The children of ray `task` (direction `dir`) that hit surface `s` of material `mat` at
+// distance `t`: the refracted ray, then the reflected one, pushed on `tasks` above
+// `*count`; none at max_depth.
+fn push_children(task: RayTask, dir: vec3<f32>, t: f32, s: Surface, mat: Material, count: ptr<function, u32>) {
+    if task.depth >= params.max_depth {
+        return;
+    }
+    var reflect_weight = mat.reflectivity;
+    if mat.transparency > 0.0 {
+        let eta = select(mat.ior, 1.0 / mat.ior, s.front);
+        let refracted = refract_dir(dir, s.normal, eta);
+        if all(refracted == vec3<f32>(0.0)) {
+            // Total internal reflection: the refracted share is reflected.
+            reflect_weight += mat.transparency;
+        } else {
+            tasks[*count] = RayTask(offset_origin(s.position, -s.geo_normal, s.magnitude), task.depth + 1u, normalize(refracted), task.weight * mat.transparency, secondary_cone(task.cone, t, s, false));
+            *count += 1u;
+            secondary_rays += 1u;
+        }
+    }
+    if reflect_weight > 0.0 {
+        tasks[*count] = RayTask(offset_origin(s.position, s.geo_normal, s.magnitude), task.depth + 1u, reflect_dir(dir, s.normal), task.weight * reflect_weight, secondary_cone(task.cone, t, s, true));
+        *count += 1u;
+        secondary_rays += 1u;
+    }
+}
+
 // The radiance along a camera ray:
 // colour = (1 - reflect - transparency) * local + reflect * trace(reflected)
 //          + transparency * trace(refracted), to depth max_depth.
@@ -102,26 +129,56 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
         if local_weight > 0.0 {
             color += task.weight * local_weight * shade_local(s, ray.dir, mat);
         }
-        if task.depth >= params.max_depth {
-            continue;
+        push_children(task, ray.dir, hit.t, s, mat, &count);
+    }
+    return color;
+}
+
+// `trace_radiance` for the whole row (with PACKETS and RAY_TREE), one camera ray per
+// lane, traced where `live`: at each step every lane takes the next ray of its ray tree
+// and the row walks the BVH for them together, then for each light's shadow rays
+// (`shade_row`); lanes whose tree is done ride along dead until the row's trees are all
+// done. Every lane of the row takes part in every walk.
+fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
+    tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0), vec2<f32>(0.0, params.pixel_spread));
+    var count = u32(live);
+    var color = vec3<f32>(0.0);
+    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    loop {
+        if !row_any(count != 0u) {
+            break;
         }
-        var reflect_weight = mat.reflectivity;
-        if mat.transparency > 0.0 {
-            let eta = select(mat.ior, 1.0 / mat.ior, s.front);
-            let refracted = refract_dir(ray.dir, s.normal, eta);
-            if all(refracted == vec3<f32>(0.0)) {
-                // Total internal reflection: the refracted share is reflected.
-                reflect_weight += mat.transparency;
-            } else {
-                tasks[count] = RayTask(offset_origin(s.position, -s.geo_normal, s.magnitude), task.depth + 1u, normalize(refracted), task.weight * mat.transparency, secondary_cone(task.cone, hit.t, s, false));
-                count += 1u;
-                secondary_rays += 1u;
-            }
+        let has = count != 0u;
+        var task = tasks[0];
+        if has {
+            count -= 1u;
+            task = tasks[count];
         }
-        if reflect_weight > 0.0 {
-            tasks[count] = RayTask(offset_origin(s.position, s.geo_normal, s.magnitude), task.depth + 1u, reflect_dir(ray.dir, s.normal), task.weight * reflect_weight, secondary_cone(task.cone, hit.t, s, true));
-            count += 1u;
-            secondary_rays += 1u;
+        let ray = Ray(task.origin, task.dir);
+        let hit = traverse_row1(ray.origin, ray.dir, T_INF, false, has).hit;
+        let found = has && hit.object != NO_HIT;
+        if has && !found {
+            color += task.weight * params.background;
+        }
+        // Where this lane found nothing, a stand-in surface (the first triangle or
+        // object) keeps it in the row's shadow walks, dead.
+        var at = hit;
+        if !found {
+            at = Hit(1.0, 0.0, 0.0, 0u, 0u, PART_SURFACE);
+        }
+        let s = surface_cone(ray, at, task.cone);
+        let mat = materials[s.material];
+        if AOVS && found && task.depth == 0u {
+            let albedo = surface_albedo(s, mat);
+            primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
+        }
+        let local_weight = 1.0 - mat.reflectivity - mat.transparency;
+        let local = shade_row(Shaded(s, ray.dir, mat, found && local_weight > 0.0));
+        if found && local_weight > 0.0 {
+            color += task.weight * local_weight * local;
+        }
+        if found {
+            push_children(task, ray.dir, hit.t, s, mat, &count);
         }
     }
     return color;
@@ -272,7 +329,7 @@ fn main_quads(wg: vec3<u32>, lid: vec3<u32>) {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
-    if PACKETS {
+    if PACKETS && !RAY_TREE {
         main_quads(wg, lid);
         return;
     }
@@ -284,6 +341,18 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         wg.x * 8u + (lid.x & 3u) + 4u * (lid.y & 1u),
         wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
     );
+    if PACKETS {
+        // The row walks together: lanes beyond the window stay in it, dead.
+        let live = window_pixel(id);
+        for (var s = 0u; s < tile.sample_count; s++) {
+            let at = sample_at(id, s);
+            let radiance = trace_radiance_row(camera_ray(at.x, at.y), live);
+            write_sample(id, s, at, radiance, primary_aov);
+        }
+        add_shadow_rays(shadow_rays);
+        add_secondary_rays(secondary_rays);
+        return;
+    }
     if !window_pixel(id) {
         return;
     }
@@ -297,6 +366,6 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
     // are no secondary rays.
     add_shadow_rays(shadow_rays);
     if RAY_TREE {
-        atomicAdd(&counters[1], secondary_rays);
+        add_secondary_rays(secondary_rays);
     }
 }

@@ -16,7 +16,14 @@ pub struct AccelOptions {
     pub blas: BuildOptions,
     /// The top-level BVH over objects.
     pub tlas: BuildOptions,
+    /// Mesh instances are baked into the world mesh when the scene has at most this many
+    /// triangles (instances counted again; see `scene::flatten`), so that one packed BVH
+    /// holds every triangle; zero keeps every instance in the two-level BVH.
+    pub flatten_triangles: u64,
 }
+
+/// The default [`AccelOptions::flatten_triangles`]: about 250 MB of buffers at most.
+pub const FLATTEN_TRIANGLES: u64 = 1 << 21;
 
 impl Default for AccelOptions {
     fn default() -> Self {
@@ -27,6 +34,7 @@ impl Default for AccelOptions {
                 max_depth: 24,
                 ..Default::default()
             },
+            flatten_triangles: FLATTEN_TRIANGLES,
         }
     }
 }
@@ -84,6 +92,8 @@ pub struct SceneBuffers {
     pub unbounded_first: u32,
     /// Number of unbounded objects.
     pub unbounded_count: u32,
+    /// Number of mesh instances left in the two-level BVH (not baked).
+    pub instances: u32,
     /// Build numbers.
     pub stats: BuildStats,
 }
@@ -98,22 +108,23 @@ impl SceneBuffers {
     /// Build the BVHs and pack the scene's buffers.
     pub fn build(scene: &Scene, options: &AccelOptions) -> Result<Self> {
         let start = Instant::now();
+        let geometry = scene.geometry_flattened(options.flatten_triangles);
         let mut out = SceneBuffers::default();
 
         // Bottom level: the world mesh and every instanced mesh, each a BVH in its space.
         let mut blases: Vec<Blas> = Vec::new();
-        let mut blas_of_mesh: Vec<Option<usize>> = vec![None; scene.meshes.len()];
-        let world_blas = if scene.world_mesh.triangles.is_empty() {
+        let mut blas_of_mesh: Vec<Option<usize>> = vec![None; geometry.meshes.len()];
+        let world_blas = if geometry.world_mesh.triangles.is_empty() {
             None
         } else {
-            blases.push(out.add_mesh(&scene.world_mesh, &options.blas));
+            blases.push(out.add_mesh(&geometry.world_mesh, &options.blas));
             Some(0)
         };
-        for o in &scene.objects {
+        for o in geometry.objects.iter() {
             if let Shape::Instance { mesh } = o.shape {
                 if blas_of_mesh[mesh].is_none() {
                     blas_of_mesh[mesh] = Some(blases.len());
-                    blases.push(out.add_mesh(&scene.meshes[mesh], &options.blas));
+                    blases.push(out.add_mesh(&geometry.meshes[mesh], &options.blas));
                 }
             }
         }
@@ -131,7 +142,7 @@ impl SceneBuffers {
         if world_blas.is_some() {
             object_blas.push(world_blas);
         }
-        for o in &scene.objects {
+        for o in geometry.objects.iter() {
             let material = o.material.unwrap_or(NO_MATERIAL);
             let m = &o.object_to_world;
             let (kind, flags, bounds, blas) = match o.shape {
@@ -158,6 +169,7 @@ impl SceneBuffers {
                 }
                 Shape::Plane => (OBJECT_PLANE, 0, None, None),
                 Shape::Instance { mesh } => {
+                    out.instances += 1;
                     let b = blas_of_mesh[mesh].expect("instanced meshes have a BLAS");
                     (
                         OBJECT_MESH,

@@ -6,6 +6,16 @@ use crate::film::SamplingSettings;
 use crate::scene::Scene;
 use crate::types::{PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params};
 
+/// The most analytic objects a scene may have for [`Features::flat`]: each ray tests
+/// every one of them.
+pub const FLAT_MAX_ANALYTIC: usize = 32;
+
+/// Whether flat scenes may be traced as such: `STRAHL_FLAT=0` keeps every scene on the
+/// top-level walk (for measuring the two against each other).
+fn flat_allowed() -> bool {
+    std::env::var("STRAHL_FLAT").map_or(true, |v| v.trim() != "0")
+}
+
 /// Which parts of the trace the scene uses: the twin of the pipeline-overridable
 /// constants in `shaders/shared/features.wgsl`. Turning a part off only skips work whose
 /// result would not change the image.
@@ -13,8 +23,12 @@ use crate::types::{PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params};
 pub struct Features {
     /// Walk the top-level BVH (off: the scene is one mesh in world space).
     pub two_level: bool,
-    /// Traverse the one mesh's packed BVH (only without `two_level`).
+    /// Traverse the world mesh's packed BVH (without `two_level`, or with `flat`).
     pub packed_nodes: bool,
+    /// With `two_level`: no mesh instances (after baking) and at most
+    /// [`FLAT_MAX_ANALYTIC`] analytic objects, so that a ray tests a list of the analytic
+    /// objects and walks the world mesh's packed BVH instead of the top-level BVH.
+    pub flat: bool,
     /// Analytic primitives exist.
     pub analytic: bool,
     /// Some triangle has vertex attributes.
@@ -43,6 +57,7 @@ impl Features {
         Self {
             two_level: true,
             packed_nodes: false,
+            flat: false,
             analytic: true,
             vertex_attributes: true,
             textures: true,
@@ -57,9 +72,25 @@ impl Features {
     }
 
     /// Whether the trace stage may take the row packets (shared/rows.wgsl): one mesh in
-    /// world space over packed nodes, no secondary rays.
+    /// world space over packed nodes, or a flat scene.
     pub fn allows_packets(&self) -> bool {
-        !self.two_level && self.packed_nodes && !self.ray_tree
+        (!self.two_level && self.packed_nodes) || self.flat
+    }
+
+    /// These features for a trace that walks a flat scene as such only with the row
+    /// `packets`: a lane walking alone, and the CPU twin, walk the top level instead,
+    /// which measured as fast or faster there (docs/performance.md).
+    pub fn walked_flat(&self, packets: bool) -> Self {
+        Self {
+            flat: self.flat && packets,
+            ..*self
+        }
+    }
+
+    /// Whether the row packets trace four pixels per lane (`main_quads` in
+    /// shaders/trace.wgsl): without a ray tree. With one, each lane traces one pixel.
+    pub fn packet_quads(&self) -> bool {
+        !self.ray_tree
     }
 
     /// What a scene's buffers and constants need.
@@ -71,10 +102,18 @@ impl Features {
             && buffers.objects[0].material == NO_MATERIAL
             && buffers.objects[0].world_to_object
                 == crate::scene::transform::affine_rows(&glam::Mat4::IDENTITY);
+        let analytic = buffers.objects.iter().filter(|o| o.kind != OBJECT_MESH);
+        let has_mesh = buffers.objects.iter().any(|o| o.kind == OBJECT_MESH);
+        let flat = !one_world_mesh
+            && flat_allowed()
+            && buffers.instances == 0
+            && analytic.count() <= FLAT_MAX_ANALYTIC
+            && (!has_mesh || !buffers.packed_nodes.is_empty());
         let m = &buffers.materials;
         Self {
             two_level: !one_world_mesh,
-            packed_nodes: one_world_mesh && !buffers.packed_nodes.is_empty(),
+            packed_nodes: (one_world_mesh || flat) && !buffers.packed_nodes.is_empty(),
+            flat,
             analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
             textures: m.iter().any(|m| m.texture != NO_TEXTURE),
@@ -98,6 +137,7 @@ impl Features {
         vec![
             ("TWO_LEVEL", b(self.two_level)),
             ("PACKED_NODES", b(self.packed_nodes)),
+            ("FLAT", b(self.flat)),
             ("ANALYTIC", b(self.analytic)),
             ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
             ("TEXTURES", b(self.textures)),

@@ -7,6 +7,10 @@
 override TWO_LEVEL: bool = true;
 // Without TWO_LEVEL: traverse the mesh's packed BVH (half-precision child boxes).
 override PACKED_NODES: bool = false;
+// With TWO_LEVEL: no mesh instances and few analytic objects, so a ray tests the list of
+// analytic objects and walks the world mesh's packed BVH (PACKED_NODES, where there is
+// one) instead of the top-level BVH (shared/bvh.wgsl, `traverse_flat`).
+override FLAT: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;
 // Some triangle has vertex normals or UVs.

@@ -9,8 +9,29 @@ fn add_shadow_rays(n: u32) {
     atomicAdd(&counters[0], n);
 }
 
+// Add this lane's secondary rays to the count.
+fn add_secondary_rays(n: u32) {
+    atomicAdd(&counters[1], n);
+}
+
 // Trace this lane's four rays, one after the other. (Only the row packets' trace path,
 // compiled out here, traces four pixels per lane.)
 fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
     return traverse_each4(r, shadow);
+}
+
+// One ray per lane: `traverse` where `live`. (Only the row packets' ray tree, compiled
+// out here, calls it.)
+fn traverse_row1(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {
+    return traverse_live(origin, dir, t_max, shadow, live);
+}
+
+// Whether `b` holds in this lane (a row of one).
+fn row_any(b: bool) -> bool {
+    return b;
+}
+
+// `n` itself (a row of one).
+fn row_total(n: u32) -> u32 {
+    return n;
 }

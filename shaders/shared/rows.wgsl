@@ -19,6 +19,10 @@
 
 const PACKETS: bool = true;
 
+// The objects as words (the same buffer as `objects`, bound by name with the packets),
+// for `row_object`.
+@group(0) @binding(99) var<storage, read> object_words: array<u32>;
+
 // Or and sum over the row's 8 lanes, from broadcasts of fixed lanes (register extracts
 // on llvmpipe, where subgroupOr and subgroupAdd are loops over the lanes: 5% slower).
 fn row_or(x: u32) -> u32 {
@@ -34,10 +38,19 @@ fn row_sum(x: i32) -> i32 {
 // Add the row's shadow rays to the count with one atomic (llvmpipe runs an atomic
 // lane by lane). Called by all lanes of the row together.
 fn add_shadow_rays(n: u32) {
-    let total = subgroupBroadcast(n, 0u) + subgroupBroadcast(n, 1u) + subgroupBroadcast(n, 2u) + subgroupBroadcast(n, 3u)
-        + subgroupBroadcast(n, 4u) + subgroupBroadcast(n, 5u) + subgroupBroadcast(n, 6u) + subgroupBroadcast(n, 7u);
+    add_row_rays(0u, n);
+}
+
+// `add_shadow_rays` for the secondary rays.
+fn add_secondary_rays(n: u32) {
+    add_row_rays(1u, n);
+}
+
+// Add the row's `n` to ray counter `counter` with one atomic.
+fn add_row_rays(counter: u32, n: u32) {
+    let total = row_total(n);
     if subgroupExclusiveAdd(1u) == 0u {
-        atomicAdd(&counters[0], total);
+        atomicAdd(&counters[counter], total);
     }
 }
 
@@ -47,6 +60,25 @@ fn row_node(i: u32, lane: u32) -> PackedNode {
     return PackedNode(
         vec4<u32>(subgroupBroadcast(w, 0u), subgroupBroadcast(w, 1u), subgroupBroadcast(w, 2u), subgroupBroadcast(w, 3u)),
         vec4<u32>(subgroupBroadcast(w, 4u), subgroupBroadcast(w, 5u), subgroupBroadcast(w, 6u), subgroupBroadcast(w, 7u)),
+    );
+}
+
+// Object `i`, the same in every lane: lane k loads words k and k + 8 of its 16, and
+// broadcasts share them (two gathers for the row instead of sixteen per lane).
+fn row_object(i: u32, lane: u32) -> Object {
+    let lo = bitcast<f32>(object_words[i * 16u + lane]);
+    let hi = object_words[i * 16u + 8u + lane];
+    let h = bitcast<f32>(hi);
+    return Object(
+        array<vec4<f32>, 3>(
+            vec4<f32>(subgroupBroadcast(lo, 0u), subgroupBroadcast(lo, 1u), subgroupBroadcast(lo, 2u), subgroupBroadcast(lo, 3u)),
+            vec4<f32>(subgroupBroadcast(lo, 4u), subgroupBroadcast(lo, 5u), subgroupBroadcast(lo, 6u), subgroupBroadcast(lo, 7u)),
+            vec4<f32>(subgroupBroadcast(h, 0u), subgroupBroadcast(h, 1u), subgroupBroadcast(h, 2u), subgroupBroadcast(h, 3u)),
+        ),
+        subgroupBroadcast(hi, 4u),
+        subgroupBroadcast(hi, 5u),
+        subgroupBroadcast(hi, 6u),
+        subgroupBroadcast(hi, 7u),
     );
 }
 
@@ -147,13 +179,126 @@ fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
     return Trace4(t0, t1, t2, t3);
 }
 
+// `traverse_flat` for the whole row, four rays per lane: each lane tests its rays against
+// every analytic object (the same object in every lane at a time), then the row walks
+// the world mesh's packed BVH up to each ray's nearest analytic hit. Shadow rays blocked
+// by an analytic object ride along dead.
+fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
+    var a0 = Trace(no_hit(r.t_max.x), 1.0);
+    var a1 = Trace(no_hit(r.t_max.y), 1.0);
+    var a2 = Trace(no_hit(r.t_max.z), 1.0);
+    var a3 = Trace(no_hit(r.t_max.w), 1.0);
+    var live = r.live;
+    var world = NO_HIT;
+    let lane = subgroupExclusiveAdd(1u) & 7u;
+    for (var i = 0u; i < params.unbounded_first + params.unbounded_count; i++) {
+        let obj = row_object(i, lane);
+        if obj.kind == OBJECT_MESH {
+            world = i;
+            continue;
+        }
+        live.x = live.x && !cross_analytic(obj, i, r.o0, r.d0, shadow, &a0);
+        live.y = live.y && !cross_analytic(obj, i, r.o1, r.d1, shadow, &a1);
+        live.z = live.z && !cross_analytic(obj, i, r.o2, r.d2, shadow, &a2);
+        live.w = live.w && !cross_analytic(obj, i, r.o3, r.d3, shadow, &a3);
+    }
+    if !PACKED_NODES {
+        return Trace4(a0, a1, a2, a3);
+    }
+    let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
+    let m = traverse_packet4(Rays4(r.o0, r.d0, r.o1, r.d1, r.o2, r.d2, r.o3, r.d3, t_max, live), shadow);
+    return Trace4(join_flat(a0, m.a, world), join_flat(a1, m.b, world), join_flat(a2, m.c, world), join_flat(a3, m.d, world));
+}
+
 // Trace this lane's four rays. Called by all lanes of the row together (see the top of
 // this module).
 fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
-    if !TWO_LEVEL && PACKED_NODES && !RAY_TREE {
+    if !TWO_LEVEL && PACKED_NODES {
         return traverse_packet4(r, shadow);
     }
+    if FLAT {
+        return traverse_flat4(r, shadow);
+    }
     // Not a scene the host chooses packets for (the condition is constant, so only one
-    // of the two walks is compiled).
+    // of the walks is compiled).
     return traverse_each4(r, shadow);
+}
+
+// `traverse_packet4` with one ray per lane (the ray tree's form).
+fn traverse_packet1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
+    var t = Trace(no_hit(t_max), 1.0);
+    let inv = safe_inverse(d);
+    var alive = live;
+    let lane = subgroupExclusiveAdd(1u) & 7u;
+    var sp = 0u;
+    var current = params.packed_root;
+    loop {
+        loop {
+            if (current & PACKED_LEAF) != 0u {
+                break;
+            }
+            let n = row_node(current, lane);
+            let c = ray_children(n, o, inv, t.hit.t, alive, shadow);
+            let entered = row_or(u32(c.x));
+            let left_first = entered == 3u && row_sum(c.y) >= 0i;
+            current = descend(n.bounds_b_children.zw, entered, left_first, &sp);
+        }
+        if current == PACKED_NONE {
+            break;
+        }
+        let range = packed_leaf_range(current);
+        for (var k = range.x; k < range.y; k++) {
+            ray_triangle(row_triangle(k, lane), k, o, d, shadow, &t, &alive);
+        }
+        if shadow && !row_any(alive) {
+            break;
+        }
+        if sp == 0u {
+            break;
+        }
+        sp -= 1u;
+        current = stack[sp];
+    }
+    return t;
+}
+
+// `traverse_flat4` with one ray per lane.
+fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
+    var a = Trace(no_hit(t_max), 1.0);
+    var alive = live;
+    var world = NO_HIT;
+    let lane = subgroupExclusiveAdd(1u) & 7u;
+    for (var i = 0u; i < params.unbounded_first + params.unbounded_count; i++) {
+        let obj = row_object(i, lane);
+        if obj.kind == OBJECT_MESH {
+            world = i;
+            continue;
+        }
+        alive = alive && !cross_analytic(obj, i, o, d, shadow, &a);
+    }
+    if !PACKED_NODES {
+        return a;
+    }
+    return join_flat(a, traverse_packet1(o, d, a.hit.t, alive, shadow), world);
+}
+
+// One ray per lane (the ray tree's form). Called by all lanes of the row together.
+fn traverse_row1(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {
+    if !TWO_LEVEL && PACKED_NODES {
+        return traverse_packet1(origin, dir, t_max, live, shadow);
+    }
+    if FLAT {
+        return traverse_flat1(origin, dir, t_max, live, shadow);
+    }
+    return traverse_live(origin, dir, t_max, shadow, live);
+}
+
+// Whether `b` holds in some lane of the row.
+fn row_any(b: bool) -> bool {
+    return row_or(u32(b)) != 0u;
+}
+
+// The sum of `n` over the row, in every lane.
+fn row_total(n: u32) -> u32 {
+    return u32(row_sum(i32(n)));
 }

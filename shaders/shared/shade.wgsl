@@ -396,3 +396,19 @@ fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded) -> Quad {
     }
     return color;
 }
+
+// `shade_local` for the whole row, one surface per lane (with PACKETS and RAY_TREE):
+// each light's shadow rays in one walk of the row, which every lane takes part in; a
+// lane whose surface is not `live` traces none.
+fn shade_row(p: Shaded) -> vec3<f32> {
+    let k = local_colors(p);
+    var color = k[0];
+    let origin = offset_origin(p.s.position, p.s.geo_normal, p.s.magnitude);
+    for (var i = 0u; i < params.light_count; i++) {
+        let r = light_ray(p.s, origin, lights[i], p.live);
+        shadow_rays += u32(r.lit);
+        let t = traverse_row1(r.origin, r.dir, r.t_max, true, r.lit);
+        color += shaded_term(p, k[1], r, t);
+    }
+    return color;
+}

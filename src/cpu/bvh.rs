@@ -413,3 +413,47 @@ fn traverse_packed_with(
     }
     result
 }
+
+/// [`traverse`] for a flat scene (`Features::flat`: no mesh instances, few analytic
+/// objects): every analytic object in the order of the objects, then the world mesh's
+/// packed BVH up to the nearest of them, joined as [`join_flat`] says. Twin of
+/// `traverse_flat` in `shaders/shared/bvh.wgsl` (and of the row packets' `traverse_flat4`).
+pub fn traverse_flat(
+    scene: &SceneView,
+    origin: Vec3,
+    dir: Vec3,
+    t_max: f32,
+    shadow: bool,
+) -> Trace {
+    let p = scene.params;
+    let mut result = Trace {
+        hit: no_hit(t_max),
+        transmittance: 1.0,
+    };
+    let mut world = NO_HIT;
+    for i in 0..p.unbounded_first + p.unbounded_count {
+        if scene.objects[i as usize].kind == OBJECT_MESH {
+            world = i;
+        } else if visit_analytic(scene, i, origin, dir, shadow, &mut result) {
+            return result;
+        }
+    }
+    if !scene.features.packed_nodes {
+        return result;
+    }
+    let mesh = traverse_packed(scene, origin, dir, result.hit.t, shadow);
+    join_flat(result, mesh, world)
+}
+
+/// The trace of a flat scene from its analytic objects' trace `a` and the world mesh's
+/// `mesh` (traced up to `a`'s hit): the mesh's hit where it found one (as a hit of object
+/// `world`), the product of both transmittances. Twin of `join_flat`.
+fn join_flat(a: Trace, mesh: Trace, world: u32) -> Trace {
+    let mut r = a;
+    if mesh.hit.prim != NO_HIT {
+        r.hit = mesh.hit;
+        r.hit.object = world;
+    }
+    r.transmittance = a.transmittance * mesh.transmittance;
+    r
+}

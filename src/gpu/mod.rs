@@ -211,8 +211,8 @@ impl GpuContext {
         if let Some(p) = cache.get(&(*features, *split)) {
             return Ok(p.clone());
         }
-        let constants = features.constants();
         let packets = self.packets_for(features);
+        let constants = features.walked_flat(packets).constants();
         let dir = self.shader_dir();
         let compiled = std::sync::Arc::new(Pipelines {
             trace: trace::pipeline(&self.device, &constants, split, packets, dir)

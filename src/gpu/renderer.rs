@@ -29,9 +29,10 @@ pub struct GpuRenderer<'a> {
     max_tile_pixels: u64,
     max_batch: u32,
     aovs: bool,
-    /// Whether the trace stage takes the row packets (shared/rows.wgsl: four pixels per
-    /// invocation in 2x2 cells, the lanes of a row sharing their loads).
-    packets: bool,
+    /// Whether each invocation traces four pixels in 2x2 cells: the row packets
+    /// (shared/rows.wgsl, the lanes of a row sharing their loads) without a ray tree
+    /// (`Features::packet_quads`).
+    quads: bool,
 }
 
 /// Longest wait for one submission before the render is given up as hung.
@@ -42,9 +43,10 @@ const COUNTER_BYTES: u64 = 8;
 
 impl<'a> GpuRenderer<'a> {
     /// The trace stage's invocations for a trace window: one per pixel, or with the row
-    /// packets one per four pixels, 2x2 cells of them (shaders/trace.wgsl, `main_quads`).
+    /// packets' quads one per four pixels, 2x2 cells of them (shaders/trace.wgsl,
+    /// `main_quads`).
     fn trace_invocations(&self, trace: &Window) -> [u32; 2] {
-        if self.packets {
+        if self.quads {
             [trace.width.div_ceil(2), trace.height.div_ceil(2)]
         } else {
             [trace.width, trace.height]
@@ -87,7 +89,7 @@ impl<'a> GpuRenderer<'a> {
         // The geometry arrays, each cut into chunks that fit one binding.
         let split = SplitLayout::for_buffers(buffers, max_binding);
         let packets = ctx.packets_for(&frame.features);
-        let storage_bindings = 9 + split.all_bindings(packets).len() as u32;
+        let storage_bindings = 9 + split.all_bindings(packets).len() as u32 + u32::from(packets);
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
         if storage_bindings > allowed {
             return Err(Error::Gpu(format!(
@@ -242,23 +244,28 @@ impl<'a> GpuRenderer<'a> {
         generated.extend(views.iter().map(|&(b, at)| (b, &geometry[at].1)));
         let bind_err =
             |stage: &str, e: String| Error::Gpu(format!("binding the {stage} stage: {e}"));
+        let mut trace_named: Vec<(&str, &wgpu::Buffer)> = vec![
+            ("params", &params_buffer),
+            ("tile", &tile),
+            ("objects", &objects),
+            ("materials", &materials),
+            ("lights", &lights),
+            ("textures", &textures),
+            ("texels", &texels),
+            ("samples", &samples),
+            ("counters", &counters),
+            ("sample_table", &sample_table),
+            ("aov_samples", &aov_samples),
+        ];
+        if packets {
+            // The row packets read the objects a word at a time (shared/rows.wgsl).
+            trace_named.push(("object_words", &objects));
+        }
         let trace_group = pipelines
             .trace
             .bind_group(
                 device,
-                &[
-                    ("params", &params_buffer),
-                    ("tile", &tile),
-                    ("objects", &objects),
-                    ("materials", &materials),
-                    ("lights", &lights),
-                    ("textures", &textures),
-                    ("texels", &texels),
-                    ("samples", &samples),
-                    ("counters", &counters),
-                    ("sample_table", &sample_table),
-                    ("aov_samples", &aov_samples),
-                ],
+                &trace_named,
                 &generated,
             )
             .map_err(|e| bind_err("trace", e))?;
@@ -299,7 +306,7 @@ impl<'a> GpuRenderer<'a> {
             readback,
             max_tile_pixels,
             max_batch: options.batch_spp,
-            packets,
+            quads: packets && frame.features.packet_quads(),
             aovs,
         };
         Ok((renderer, options))

@@ -11,6 +11,7 @@
 pub mod bounds;
 mod chunks;
 pub mod file;
+pub mod flatten;
 pub mod frames;
 pub mod gltf;
 pub mod gltf_accessor;

@@ -100,7 +100,19 @@ fn check_against_brute_force(scene: &Scene, accel: &AccelOptions, rays: usize) {
     let buffers = SceneBuffers::build(scene, accel).unwrap();
     let frame = strahl::frame::frame(scene, &buffers, 64, 64, 0, &scene.sampling);
     let bvh = SceneView::new(&buffers, &frame, Traversal::Bvh);
-    let brute = SceneView::new(&buffers, &frame, Traversal::BruteForce);
+    check_walk_against_brute_force(&buffers, &frame, rays, |o, d, t, shadow| {
+        bvh.trace(o, d, t, shadow)
+    });
+}
+
+/// [`check_against_brute_force`] for any walk of the scene in `buffers`.
+fn check_walk_against_brute_force(
+    buffers: &SceneBuffers,
+    frame: &strahl::frame::Frame,
+    rays: usize,
+    walk: impl Fn(Vec3, Vec3, f32, bool) -> strahl::cpu::bvh::Trace,
+) {
+    let brute = SceneView::new(buffers, frame, Traversal::BruteForce);
     let mut rng = Rng(12345);
     let (mut hits, mut t_sum_bvh, mut t_sum_brute) = (0, 0.0f64, 0.0f64);
     for i in 0..rays {
@@ -111,7 +123,7 @@ fn check_against_brute_force(scene: &Scene, accel: &AccelOptions, rays: usize) {
         } else {
             rng.dir()
         };
-        let a = bvh.trace(origin, dir, T_INF, false).hit;
+        let a = walk(origin, dir, T_INF, false).hit;
         let b = brute.trace(origin, dir, T_INF, false).hit;
         assert_eq!(
             (a.object, a.prim, a.part),
@@ -130,12 +142,27 @@ fn check_against_brute_force(scene: &Scene, accel: &AccelOptions, rays: usize) {
             t_sum_brute += b.t as f64;
         }
         // Shadow rays to a point 5 units along: any hit in between?
-        let sa = bvh.trace(origin, dir * 5.0, 1.0, true).transmittance;
+        let sa = walk(origin, dir * 5.0, 1.0, true).transmittance;
         let sb = brute.trace(origin, dir * 5.0, 1.0, true).transmittance;
         assert_eq!(sa, sb, "shadow ray {i}");
     }
     assert!(hits > rays / 4, "too few hits ({hits}) to test anything");
     assert!((t_sum_bvh - t_sum_brute).abs() <= 1e-5 * t_sum_brute);
+}
+
+/// The flat walk (the analytic objects in a list, then the world mesh's packed BVH, with
+/// the torus instances baked into it): the CPU twin of the row packets' `traverse_flat4`.
+#[test]
+fn flat_walk_matches_brute_force() {
+    let scene = mixed_scene("flat");
+    let buffers = SceneBuffers::build(&scene, &AccelOptions::default()).unwrap();
+    assert_eq!(buffers.instances, 0, "the instances are baked");
+    let frame = strahl::frame::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
+    assert!(frame.features.flat && frame.features.packed_nodes);
+    let view = SceneView::new(&buffers, &frame, Traversal::Bvh);
+    check_walk_against_brute_force(&buffers, &frame, 4000, |o, d, t, shadow| {
+        strahl::cpu::bvh::traverse_flat(&view, o, d, t, shadow)
+    });
 }
 
 #[test]
@@ -156,6 +183,8 @@ fn median_bvh_matches_brute_force() {
             max_depth: 24,
             ..median
         },
+        // Instances stay in the two-level BVH, which this test is about.
+        flatten_triangles: 0,
     };
     check_against_brute_force(&mixed_scene("median"), &accel, 4000);
 }

@@ -14,6 +14,7 @@ mod cli;
 mod cli_tools;
 mod closed_form;
 mod farm_recipe;
+mod flat_packets;
 mod fuzz;
 mod gpu_vs_cpu;
 mod hostile;

@@ -168,7 +168,8 @@ fn row_packets_match_the_cpu_twin_and_the_per_lane_walk() {
 }
 
 /// `strahl bench` says which rows took the row packets: on lavapipe the GPU row of a
-/// one-mesh scene, never a CPU row nor a scene with several objects.
+/// one-mesh scene and of a flat one (example.toml: a mesh, spheres, a plane), never a
+/// CPU row nor a scene with more analytic objects than a flat scene lists.
 #[test]
 fn bench_rows_say_whether_they_took_packets() {
     let Some(gpu) = common::gpu() else { return };
@@ -176,20 +177,32 @@ fn bench_rows_say_whether_they_took_packets() {
     std::fs::create_dir_all(&dir).unwrap();
     let mesh = dir.join("torus.toml");
     std::fs::write(&mesh, scene_text(FLOORS[0].1)).unwrap();
+    let many = dir.join("spheres.toml");
+    let mut text = String::from(
+        "[camera]\nposition = [0.0, 0.0, 8.0]\nlook_at = [0.0, 0.0, 0.0]\n[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 5.0]\n",
+    );
+    for k in 0..=strahl::frame::FLAT_MAX_ANALYTIC {
+        text.push_str(&format!(
+            "[[objects]]\ntype = \"sphere\"\ncenter = [{}, 0.0, 0.0]\nradius = 0.05\n",
+            -2.0 + 0.1 * k as f32
+        ));
+    }
+    std::fs::write(&many, text).unwrap();
     let output = std::process::Command::new(env!("CARGO_BIN_EXE_strahl"))
         .arg("bench")
         .arg(&mesh)
         .arg(common::root().join("scenes/example.toml"))
+        .arg(&many)
         .args(["--backend", "both", "--frames", "1", "--json"])
         .output()
         .unwrap();
     common::assert_success(&output);
     let stdout = String::from_utf8_lossy(&output.stdout);
     let rows: Vec<&str> = stdout.lines().collect();
-    assert_eq!(rows.len(), 4, "{stdout}");
+    assert_eq!(rows.len(), 6, "{stdout}");
     for row in rows {
         let want =
-            row.contains("torus.toml") && row.contains("\"backend\":\"gpu\"") && gpu.packets();
+            !row.contains("spheres.toml") && row.contains("\"backend\":\"gpu\"") && gpu.packets();
         assert!(
             row.contains(&format!("\"packets\":{want}")),
             "packets should be {want}: {row}"

@@ -1,0 +1,309 @@
+//! Row packets on flat scenes (no mesh instances, a few analytic objects): every shape
+//! (sphere, cylinder with caps, quad, plane, triangles), instances baked into the world
+//! mesh, transparent shadows, an image whose edges are no multiple of the 8x4 pixel block
+//! of a row (partial rows); and the same scene's ray tree to max_depth 8. The packet
+//! images must be the per-lane walk's exactly and the CPU twin's within the usual
+//! bounds; ray counts likewise.
+
+use crate::common;
+
+use strahl::buffers::{AccelOptions, SceneBuffers};
+use strahl::gpu::GpuContext;
+use strahl::render::{Backend, render_scene};
+use strahl::scene::Scene;
+use strahl::tile::RenderOptions;
+
+/// Every shape, a mirror sphere, a glass sphere and a glass cylinder between two mirror
+/// quads (rays bounce between them to `max_depth`), over a reflective plane, with the
+/// torus as a world mesh; `extra` is appended to the file (more objects). No two surfaces
+/// coincide (the cylinder's cap stands just above the floor): where they do, which one a
+/// ray hits depends on the order the walk tests them in, which the flat walk (objects in
+/// order) and the top-level walk (planes first) do not share. The camera stands just off
+/// the torus's plane of symmetry, on which camera rays run exactly along its edges.
+fn scene_text(max_depth: u32, extra: &str) -> String {
+    let torus = common::root().join("assets/torus.obj");
+    format!(
+        r#"
+[image]
+width = 45
+height = 29
+background = [0.2, 0.3, 0.4]
+ambient = [0.2, 0.2, 0.2]
+max_depth = {max_depth}
+
+[camera]
+position = [0.01, 2.0, 6.5]
+look_at = [0.0, 0.6, 0.0]
+fov = 50.0
+
+[materials.torus]
+ambient = [0.3, 0.1, 0.1]
+diffuse = [0.8, 0.2, 0.1]
+specular = [0.4, 0.4, 0.4]
+shininess = 20.0
+
+[materials.mirror]
+diffuse = [0.1, 0.1, 0.1]
+reflect = 0.9
+
+[materials.glass]
+diffuse = [0.1, 0.1, 0.1]
+reflect = 0.1
+transparency = 0.8
+ior = 1.5
+
+[materials.floor]
+ambient = [0.2, 0.2, 0.2]
+diffuse = [0.5, 0.6, 0.5]
+reflect = 0.3
+
+[[lights]]
+type = "point"
+position = [3.0, 4.0, 2.0]
+color = [1.0, 1.0, 1.0]
+
+[[lights]]
+type = "directional"
+direction = [-0.2, -1.0, -0.4]
+color = [0.5, 0.5, 0.5]
+
+[[objects]]
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "floor"
+
+[[objects]]
+type = "mesh"
+file = "{torus}"
+material = "torus"
+transform = [{{ rotate = [70.0, 0.0, 0.0] }}, {{ translate = [0.0, 0.6, 0.0] }}]
+
+[[objects]]
+type = "sphere"
+center = [-1.6, 0.7, 0.5]
+radius = 0.7
+material = "mirror"
+
+[[objects]]
+type = "sphere"
+center = [1.5, 0.6, 1.0]
+radius = 0.6
+material = "glass"
+
+[[objects]]
+type = "cylinder"
+base = [0.3, 0.02, 2.0]
+top = [0.3, 1.0, 2.0]
+radius = 0.3
+caps = true
+material = "glass"
+
+[[objects]]
+type = "quad"
+corner = [-3.0, 0.0, -1.5]
+edge_u = [0.0, 0.0, 4.0]
+edge_v = [0.0, 2.5, 0.0]
+material = "mirror"
+
+[[objects]]
+type = "quad"
+corner = [3.0, 0.0, -1.5]
+edge_u = [0.0, 2.5, 0.0]
+edge_v = [0.0, 0.0, 4.0]
+material = "mirror"
+
+[[objects]]
+type = "triangle"
+vertices = [[-1.0, 0.0, -2.0], [1.0, 0.0, -2.0], [0.0, 2.0, -2.0]]
+material = "torus"
+{extra}
+"#,
+        torus = torus.display()
+    )
+}
+
+fn scene(max_depth: u32, extra: &str) -> Scene {
+    Scene::from_toml(
+        &scene_text(max_depth, extra),
+        &common::root().join("flat.toml"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Whether `ctx` traces `scene` with the row packets, and whether the scene is flat.
+fn packets_and_flat(ctx: &GpuContext, scene: &Scene) -> (bool, bool) {
+    let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
+    let frame = strahl::frame::frame(
+        scene,
+        &buffers,
+        scene.image.width,
+        scene.image.height,
+        scene.image.max_depth,
+        &scene.sampling,
+    );
+    (ctx.packets_for(&frame.features), frame.features.flat)
+}
+
+/// Render `scene` on the packets, the per-lane walk and the CPU twin; compare images
+/// (packets against the per-lane walk exactly) and ray counts.
+fn compare(name: &str, scene: &Scene, gpu: &GpuContext, lanes: &GpuContext) {
+    let options = RenderOptions {
+        tile_size: 16,
+        batch_spp: 2,
+    };
+    let run = |backend| {
+        let (film, stats, _) = render_scene(scene, &AccelOptions::default(), backend, &options)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let image = common::Rendered {
+            width: scene.image.width,
+            height: scene.image.height,
+            pixels: film.radiance(),
+        };
+        (image, stats.rays)
+    };
+    let (packets, packet_rays) = run(Backend::Gpu(gpu));
+    let (per_lane, lane_rays) = run(Backend::Gpu(lanes));
+    let (cpu, cpu_rays) = run(Backend::Cpu(strahl::cpu::Traversal::Bvh));
+    // 99.9% of 1305 pixels would allow one; at depth 8 between two mirrors a pixel whose
+    // ray a float difference moves across a quad's edge stays different for every bounce.
+    let within = if scene.image.max_depth > 1 {
+        0.995
+    } else {
+        0.999
+    };
+    common::assert_images_close(&format!("flat-{name}"), &packets, &cpu, 0.5, 2, within);
+    common::assert_images_close(
+        &format!("flat-{name}-lanes"),
+        &packets,
+        &per_lane,
+        0.0,
+        0,
+        1.0,
+    );
+    assert_eq!(packet_rays.primary, cpu_rays.primary, "{name}");
+    assert_eq!(packet_rays.shadow, lane_rays.shadow, "{name}: shadow rays");
+    assert_eq!(
+        packet_rays.secondary, lane_rays.secondary,
+        "{name}: secondary rays"
+    );
+    // A 45x29 image has few rays, and a mirror or glass surface sends a ray that a float
+    // difference flipped at an edge on to more: 0.5% (packets and per-lane walk: exact,
+    // above).
+    for (what, c, g) in [
+        ("shadow", cpu_rays.shadow, packet_rays.shadow),
+        ("secondary", cpu_rays.secondary, packet_rays.secondary),
+    ] {
+        // A ray tree to depth 8 between two mirrors passes each flipped ray on to every
+        // bounce after it: 2% there.
+        let share = if scene.image.max_depth > 1 { 50 } else { 200 };
+        let tolerance = c / share + 2;
+        assert!(
+            c.abs_diff(g) <= tolerance,
+            "{name}: {what} rays: CPU {c}, GPU {g}"
+        );
+    }
+    if scene.image.max_depth > 0 {
+        assert!(packet_rays.secondary > 0, "{name}: no secondary rays");
+    }
+}
+
+/// The packet contexts, or None (with the reason printed) where there are no 8-lane
+/// subgroups.
+fn contexts() -> Option<(&'static GpuContext, GpuContext)> {
+    let gpu = common::gpu()?;
+    if !gpu.packets() {
+        common::skip(&format!(
+            "the flat packet comparison: {} has no 8-lane subgroups",
+            gpu.info.name
+        ));
+        return None;
+    }
+    Some((gpu, GpuContext::new().unwrap().without_packets()))
+}
+
+#[test]
+fn flat_scenes_with_every_shape_take_the_packets_and_match() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    let mut scene = scene(0, "");
+    scene.sampling.spp = 2;
+    assert_eq!(packets_and_flat(gpu, &scene), (true, true));
+    assert_eq!(packets_and_flat(&lanes, &scene), (false, true));
+    compare("depth0", &scene, gpu, &lanes);
+}
+
+/// The same scene with its ray tree (mirrors and glass to depth 1 and 8): flat, the row
+/// packets with one pixel per lane (each lane's ray tree in the row's walks).
+#[test]
+fn ray_trees_to_depth_8_match() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    for depth in [1, 8] {
+        let scene = scene(depth, "");
+        assert_eq!(packets_and_flat(gpu, &scene), (true, true), "depth {depth}");
+        compare(&format!("depth{depth}"), &scene, gpu, &lanes);
+    }
+}
+
+/// Instances of a mesh (under non-uniform transforms, one with its own material) are
+/// baked into the world mesh, so the scene is flat and takes the packets.
+#[test]
+fn flattened_instances_take_the_packets_and_match() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    let torus = common::root().join("assets/torus.obj");
+    let extra = format!(
+        "[meshes.ring]\nfile = \"{}\"\n\n[[objects]]\ntype = \"instance\"\nmesh = \"ring\"\ntransform = [{{ scale = [0.5, 1.0, 0.3] }}, {{ translate = [-1.0, 1.8, 0.5] }}]\n\n[[objects]]\ntype = \"instance\"\nmesh = \"ring\"\nmaterial = \"floor\"\ntransform = [{{ rotate = [0.0, 40.0, 20.0] }}, {{ translate = [1.2, 1.7, 0.0] }}]\n",
+        torus.display()
+    );
+    let scene = scene(0, &extra);
+    let buffers = SceneBuffers::build(&scene, &AccelOptions::default()).unwrap();
+    assert_eq!(buffers.instances, 0, "instances baked into the world mesh");
+    assert!(buffers.triangles.len() > 2 * scene.meshes[0].triangles.len());
+    assert_eq!(packets_and_flat(gpu, &scene), (true, true));
+    compare("instances", &scene, gpu, &lanes);
+}
+
+/// Analytic objects only (no world mesh): the packet walk has no BVH to walk.
+#[test]
+fn flat_scenes_without_a_mesh_match() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    let text = scene_text(0, "");
+    let text: String = {
+        // Drop the mesh and the triangle: everything left is analytic.
+        let mut out = Vec::new();
+        for block in text.split("\n[[objects]]") {
+            if !block.contains("type = \"mesh\"") && !block.contains("type = \"triangle\"") {
+                out.push(block);
+            }
+        }
+        out.join("\n[[objects]]")
+    };
+    let scene = Scene::from_toml(&text, &common::root().join("flat.toml")).unwrap();
+    assert_eq!(packets_and_flat(gpu, &scene), (true, true));
+    compare("analytic-only", &scene, gpu, &lanes);
+}
+
+/// More analytic objects than a flat scene may list: the top-level walk, per lane.
+#[test]
+fn scenes_over_the_flat_limit_walk_the_top_level() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    let mut extra = String::new();
+    for k in 0..strahl::frame::FLAT_MAX_ANALYTIC {
+        let x = -2.0 + 0.13 * k as f32;
+        extra.push_str(&format!(
+            "\n[[objects]]\ntype = \"sphere\"\ncenter = [{x}, 2.2, 0.0]\nradius = 0.06\nmaterial = \"torus\"\n"
+        ));
+    }
+    let scene = scene(0, &extra);
+    assert_eq!(packets_and_flat(gpu, &scene), (false, false));
+    compare("over-the-limit", &scene, gpu, &lanes);
+}
