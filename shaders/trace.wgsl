@@ -177,7 +177,7 @@ fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
         if found && local_weight > 0.0 {
             color += task.weight * local_weight * local;
         }
-        if found {
+        if RAY_TREE && found {
             push_children(task, ray.dir, hit.t, s, mat, &count);
         }
     }
@@ -299,12 +299,63 @@ fn sample_at(id: vec2<u32>, s: u32) -> vec2<f32> {
     return vec2<f32>(p) + sample_offset(p.x, p.y, tile.sample_first + s);
 }
 
-// The trace stage with PACKETS: each invocation traces four pixels, 4 apart in x and 2
-// in y, so that a row of 8 lanes covers an 8x4 block (four 4x2 quarters) and a
-// workgroup 16x16 pixels (the host dispatches half the width and half the height).
-// Lanes whose pixels lie beyond the trace window trace nothing but stay in the row's
-// walks.
-fn main_quads(wg: vec3<u32>, lid: vec3<u32>) {
+// The pixel of the workgroup's 8x8 that invocation `lid` traces, laid out so that each
+// row of 8 invocations (one local y, which llvmpipe runs as one SIMD vector) traces a
+// 4x2 block instead of a line of 8: closer rays diverge less (+3% bunny, +2% dragon on
+// lavapipe, paired). A 32-wide GPU subgroup (4 rows) still covers an 8x4 block.
+fn block_pixel(wg: vec3<u32>, lid: vec3<u32>) -> vec2<u32> {
+    return vec2<u32>(
+        wg.x * 8u + (lid.x & 3u) + 4u * (lid.y & 1u),
+        wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
+    );
+}
+
+// The trace stage's three entry points: the host picks one per scene and device
+// (src/gpu/mod.rs), so that the driver never inlines the other two (lavapipe inlines
+// every call before it drops dead branches).
+
+// Each lane walks alone: one pixel per invocation.
+@compute @workgroup_size(8, 8)
+fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    let id = block_pixel(wg, lid);
+    if !window_pixel(id) {
+        return;
+    }
+    for (var s = 0u; s < tile.sample_count; s++) {
+        let at = sample_at(id, s);
+        let radiance = trace_radiance(camera_ray(at.x, at.y));
+        write_sample(id, s, at, radiance, primary_aov);
+    }
+    // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
+    // know are added: every sample traces one camera ray, and without the ray tree there
+    // are no secondary rays.
+    add_shadow_rays(shadow_rays);
+    if RAY_TREE {
+        add_secondary_rays(secondary_rays);
+    }
+}
+
+// The row packets, one pixel and its ray tree per invocation (`trace_radiance_row`).
+// Lanes whose pixel lies beyond the trace window stay in the row's walks, dead.
+@compute @workgroup_size(8, 8)
+fn main_rows(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    let id = block_pixel(wg, lid);
+    let live = window_pixel(id);
+    for (var s = 0u; s < tile.sample_count; s++) {
+        let at = sample_at(id, s);
+        let radiance = trace_radiance_row(camera_ray(at.x, at.y), live);
+        write_sample(id, s, at, radiance, primary_aov);
+    }
+    add_shadow_rays(shadow_rays);
+    add_secondary_rays(secondary_rays);
+}
+
+// The row packets without a ray tree, four pixels per invocation, 4 apart in x and 2 in
+// y, so that a row of 8 lanes covers an 8x4 block (four 4x2 quarters) and a workgroup
+// 16x16 pixels (the host dispatches half the width and half the height). Lanes whose
+// pixels lie beyond the trace window trace nothing but stay in the row's walks.
+@compute @workgroup_size(8, 8)
+fn main_quads(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let id0 = vec2<u32>(
         wg.x * 16u + (lid.y & 1u) * 8u + (lid.x & 3u),
         wg.y * 16u + (lid.y >> 1u) * 4u + (lid.x >> 2u),
@@ -325,47 +376,4 @@ fn main_quads(wg: vec3<u32>, lid: vec3<u32>) {
         write_sample(id3, s, at3, c.d, quad_aovs[3]);
     }
     add_shadow_rays(shadow_rays);
-}
-
-@compute @workgroup_size(8, 8)
-fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
-    if PACKETS && !RAY_TREE {
-        main_quads(wg, lid);
-        return;
-    }
-    // The workgroup's 8x8 pixels, laid out so that each row of 8 invocations (one local
-    // y, which llvmpipe runs as one SIMD vector) traces a 4x2 block instead of a line of
-    // 8: closer rays diverge less (+3% bunny, +2% dragon on lavapipe, paired). A
-    // 32-wide GPU subgroup (4 rows) still covers an 8x4 block, as before.
-    let id = vec2<u32>(
-        wg.x * 8u + (lid.x & 3u) + 4u * (lid.y & 1u),
-        wg.y * 8u + (lid.y >> 1u) * 2u + (lid.x >> 2u),
-    );
-    if PACKETS {
-        // The row walks together: lanes beyond the window stay in it, dead.
-        let live = window_pixel(id);
-        for (var s = 0u; s < tile.sample_count; s++) {
-            let at = sample_at(id, s);
-            let radiance = trace_radiance_row(camera_ray(at.x, at.y), live);
-            write_sample(id, s, at, radiance, primary_aov);
-        }
-        add_shadow_rays(shadow_rays);
-        add_secondary_rays(secondary_rays);
-        return;
-    }
-    if !window_pixel(id) {
-        return;
-    }
-    for (var s = 0u; s < tile.sample_count; s++) {
-        let at = sample_at(id, s);
-        let radiance = trace_radiance(camera_ray(at.x, at.y));
-        write_sample(id, s, at, radiance, primary_aov);
-    }
-    // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
-    // know are added: every sample traces one camera ray, and without the ray tree there
-    // are no secondary rays.
-    add_shadow_rays(shadow_rays);
-    if RAY_TREE {
-        add_secondary_rays(secondary_rays);
-    }
 }

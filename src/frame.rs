@@ -16,6 +16,16 @@ fn flat_allowed() -> bool {
     std::env::var("STRAHL_FLAT").map_or(true, |v| v.trim() != "0")
 }
 
+/// Whether a scene without a ray tree takes the row packets' quads (see
+/// [`Features::quads`]): one mesh in world space, or as `STRAHL_QUADS` says.
+fn quads_for(one_world_mesh: bool, flat: bool) -> bool {
+    match std::env::var("STRAHL_QUADS").as_deref().map(str::trim) {
+        Ok("0") => false,
+        Ok("1") => one_world_mesh || flat,
+        _ => one_world_mesh,
+    }
+}
+
 /// Which parts of the trace the scene uses: the twin of the pipeline-overridable
 /// constants in `shaders/shared/features.wgsl`. Turning a part off only skips work whose
 /// result would not change the image.
@@ -29,6 +39,13 @@ pub struct Features {
     /// [`FLAT_MAX_ANALYTIC`] analytic objects, so that a ray tests a list of the analytic
     /// objects and walks the world mesh's packed BVH instead of the top-level BVH.
     pub flat: bool,
+    /// With the row packets, each lane traces four pixels (the `main_quads` entry point
+    /// of shaders/trace.wgsl; not a pipeline constant): one mesh in world space without a ray tree. Elsewhere each
+    /// lane traces one pixel and its ray tree: on flat scenes the four inlined copies of
+    /// the analytic tests took Mesa 25's lavapipe 6 to 24 s to compile
+    /// (docs/performance.md). For measuring, `STRAHL_QUADS=1` gives flat scenes without a
+    /// ray tree the quads too, `STRAHL_QUADS=0` gives them to no scene.
+    pub quads: bool,
     /// Analytic primitives exist.
     pub analytic: bool,
     /// Some triangle has vertex attributes.
@@ -58,6 +75,7 @@ impl Features {
             two_level: true,
             packed_nodes: false,
             flat: false,
+            quads: false,
             analytic: true,
             vertex_attributes: true,
             textures: true,
@@ -83,14 +101,15 @@ impl Features {
     pub fn walked_flat(&self, packets: bool) -> Self {
         Self {
             flat: self.flat && packets,
+            quads: self.quads && packets,
             ..*self
         }
     }
 
     /// Whether the row packets trace four pixels per lane (`main_quads` in
-    /// shaders/trace.wgsl): without a ray tree. With one, each lane traces one pixel.
+    /// shaders/trace.wgsl): see [`Features::quads`].
     pub fn packet_quads(&self) -> bool {
-        !self.ray_tree
+        self.quads
     }
 
     /// What a scene's buffers and constants need.
@@ -110,20 +129,24 @@ impl Features {
             && analytic.count() <= FLAT_MAX_ANALYTIC
             && (!has_mesh || !buffers.packed_nodes.is_empty());
         let m = &buffers.materials;
+        let textures = m.iter().any(|m| m.texture != NO_TEXTURE);
+        let bump = m
+            .iter()
+            .any(|m| m.bump != NO_TEXTURE || m.normal_map != NO_TEXTURE);
+        let ray_tree = params.max_depth > 0
+            && m.iter()
+                .any(|m| m.reflectivity > 0.0 || m.transparency > 0.0);
         Self {
             two_level: !one_world_mesh,
+            quads: !ray_tree && quads_for(one_world_mesh, flat),
             packed_nodes: (one_world_mesh || flat) && !buffers.packed_nodes.is_empty(),
             flat,
             analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
-            textures: m.iter().any(|m| m.texture != NO_TEXTURE),
-            bump: m
-                .iter()
-                .any(|m| m.bump != NO_TEXTURE || m.normal_map != NO_TEXTURE),
+            textures,
+            bump,
             specular: m.iter().any(|m| m.specular.iter().any(|&c| c > 0.0)),
-            ray_tree: params.max_depth > 0
-                && m.iter()
-                    .any(|m| m.reflectivity > 0.0 || m.transparency > 0.0),
+            ray_tree,
             transparent_shadows: params.flags & PARAMS_TRANSPARENT_SHADOWS != 0,
             aovs: params.flags & PARAMS_AOVS != 0,
             sampler: params.sampler_kind,

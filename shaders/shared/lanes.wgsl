@@ -1,6 +1,6 @@
 // Each lane walks the BVH alone: the form of this module wherever the row packets of
 // shared/rows.wgsl are not used (no subgroups of exactly 8 lanes, a GL adapter, scenes
-// with several objects or a ray tree). Twin: src/cpu/bvh.rs.
+// with mesh instances or more than 32 analytic objects). Twin: src/cpu/bvh.rs.
 
 const PACKETS: bool = false;
 

@@ -8,12 +8,14 @@
 // docs/performance.md).
 //
 // This module replaces shared/lanes.wgsl (each lane walks alone) where the host chose
-// it (src/gpu/mod.rs: subgroups of exactly 8 lanes; the scene one mesh in world space
-// without a ray tree). There each lane traces four pixels, so that a row's walk serves 32
-// rays. Its contract: every call of `traverse_row4` is made by all 8 lanes of the
-// subgroup together; a ray that does not exist rides along with `live` false. While
-// PACKETS is on, trace.wgsl (`main_quads`) and shade.wgsl (`shade_quad`) keep the lanes
-// together for that.
+// it (src/gpu/mod.rs: subgroups of exactly 8 lanes; the scene one mesh in world space,
+// or flat: the world mesh and at most 32 analytic objects). One mesh without a ray tree:
+// each lane traces four pixels, so that a row's walk serves 32 rays (`traverse_row4`).
+// Otherwise each lane traces one pixel and its ray tree (`traverse_row1`). Its contract:
+// every call of `traverse_row4` or `traverse_row1` is made by all 8 lanes of the
+// subgroup together; a ray that does not exist rides along with `live` false.
+// trace.wgsl (`main_quads`, `trace_radiance_row`) and shade.wgsl (`shade_quad`,
+// `shade_row`) keep the lanes together for that.
 // Twin: the per-ray walk in src/cpu/bvh.rs, whose hits it finds (it takes the children
 // in the order most of the row's rays prefer).
 

@@ -212,10 +212,11 @@ impl GpuContext {
             return Ok(p.clone());
         }
         let packets = self.packets_for(features);
-        let constants = features.walked_flat(packets).constants();
+        let walked = features.walked_flat(packets);
+        let constants = walked.constants();
         let dir = self.shader_dir();
         let compiled = std::sync::Arc::new(Pipelines {
-            trace: trace::pipeline(&self.device, &constants, split, packets, dir)
+            trace: trace::pipeline(&self.device, &constants, split, (packets, walked.quads), dir)
                 .map_err(Error::Gpu)?,
             reconstruct: reconstruct::pipeline(&self.device, &constants, dir)
                 .map_err(Error::Gpu)?,

@@ -86,13 +86,14 @@ pub struct StagePipeline {
 }
 
 impl StagePipeline {
-    /// Compile a stage's source with pipeline-overridable constants. naga parses the
-    /// source once: its module gives the bind group layout ([`bindings_of`]) and goes to
-    /// wgpu as it is.
+    /// Compile a stage's source at its entry point `entry` with pipeline-overridable
+    /// constants. naga parses the source once: its module gives the bind group layout
+    /// ([`bindings_of`]) and goes to wgpu as it is.
     pub fn new(
         device: &wgpu::Device,
         stage: super::shaders::Stage,
         source: String,
+        entry: &str,
         constants: &[(&str, f64)],
     ) -> Result<Self, String> {
         let parsed = naga::front::wgsl::parse_str(&source)
@@ -115,7 +116,7 @@ impl StagePipeline {
             label: Some(stage.name),
             layout: Some(&pipeline_layout),
             module: &module,
-            entry_point: Some("main"),
+            entry_point: Some(entry),
             compilation_options: wgpu::PipelineCompilationOptions {
                 constants,
                 ..Default::default()

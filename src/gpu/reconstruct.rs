@@ -15,6 +15,7 @@ pub fn pipeline(
         device,
         RECONSTRUCT_STAGE,
         RECONSTRUCT_STAGE.source_from(&super::split::SplitLayout::unsplit(), false, dir),
+        "main",
         constants,
     )
 }

@@ -307,3 +307,15 @@ fn scenes_over_the_flat_limit_walk_the_top_level() {
     assert_eq!(packets_and_flat(gpu, &scene), (false, false));
     compare("over-the-limit", &scene, gpu, &lanes);
 }
+
+/// The depth, normal and albedo AOVs of the row packets' one pixel per lane (a flat
+/// scene, with and without its ray tree) are the CPU twin's.
+#[test]
+fn flat_row_aovs_match_the_cpu_twin() {
+    let Some(_) = contexts() else {
+        return;
+    };
+    for depth in [0, 3] {
+        crate::packets::assert_aovs_match(&format!("flat-aovs-{depth}"), &scene_text(depth, ""));
+    }
+}

@@ -219,10 +219,17 @@ fn row_packet_aovs_match_the_cpu_twin() {
         common::skip("the row packet AOVs: no 8-lane subgroups");
         return;
     }
-    let dir = common::output_dir().join("packets-aovs");
+    assert_aovs_match("packets-aovs", &scene_text(FLOORS[0].1));
+}
+
+/// Render the scene of `text` with the depth, normal and albedo AOVs on the GPU and the
+/// CPU twin (through `strahl render`, files under `target/test-output/NAME`) and hold
+/// each GPU AOV to the twin's.
+pub(crate) fn assert_aovs_match(name: &str, text: &str) {
+    let dir = common::output_dir().join(name);
     std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("torus.toml");
-    std::fs::write(&scene, scene_text(FLOORS[0].1)).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, text).unwrap();
     let render = |backend: &str| {
         let out = dir.join(format!("{backend}.png"));
         let output = std::process::Command::new(env!("CARGO_BIN_EXE_strahl"))
@@ -247,7 +254,7 @@ fn row_packet_aovs_match_the_cpu_twin() {
         let load =
             |png: &std::path::Path| common::load_png(&strahl::output::sibling_path(png, aov));
         common::assert_images_close(
-            &format!("packets-aov-{aov}"),
+            &format!("{name}-{aov}"),
             &load(&gpu_out),
             &load(&cpu_out),
             0.5,
