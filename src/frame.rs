@@ -40,11 +40,11 @@ pub struct Features {
     /// objects and walks the world mesh's packed BVH instead of the top-level BVH.
     pub flat: bool,
     /// With the row packets, each lane traces four pixels (the `main_quads` entry point
-    /// of shaders/trace.wgsl; not a pipeline constant): one mesh in world space without a ray tree. Elsewhere each
-    /// lane traces one pixel and its ray tree: on flat scenes the four inlined copies of
-    /// the analytic tests took Mesa 25's lavapipe 6 to 24 s to compile
-    /// (docs/performance.md). For measuring, `STRAHL_QUADS=1` gives flat scenes without a
-    /// ray tree the quads too, `STRAHL_QUADS=0` gives them to no scene.
+    /// of shaders/trace.wgsl; not a pipeline constant): one mesh in world space without
+    /// a ray tree. Elsewhere each lane traces one pixel and its ray tree: on flat scenes
+    /// the four inlined copies of the analytic tests took Mesa 25's lavapipe 8 to 34 s to
+    /// compile (docs/performance.md). For measuring, `STRAHL_QUADS=1` gives flat scenes
+    /// without a ray tree the quads too, `STRAHL_QUADS=0` gives them to no scene.
     pub quads: bool,
     /// Analytic primitives exist.
     pub analytic: bool,

@@ -362,10 +362,11 @@ fn traverse_packed_with(
     let inv = [0, 1, 2].map(|k| glam::Vec4::splat(inv_d[k]));
     let mut sp = 0usize;
     let mut current = scene.params.packed_root;
+    let nodes = scene.decoded_nodes();
     loop {
         // Descend until this ray holds a leaf (on the GPU, lanes then test leaves together).
         while current & PACKED_LEAF == 0 {
-            let n = &scene.decoded_nodes[current as usize];
+            let n = &nodes[current as usize];
             // Lanes 0 and 1: the left and right child (as .x and .y in the shader).
             let mut near = glam::Vec4::ZERO;
             let mut far = glam::Vec4::splat(result.hit.t);

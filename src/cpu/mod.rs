@@ -56,8 +56,11 @@ pub struct SceneView<'a> {
     pub sample_table: &'a [[f32; 2]],
     /// The parts of the trace the scene uses (the twin of the shader's overrides).
     pub features: crate::frame::Features,
-    /// The packed BVH widened to f32 (empty without packed nodes).
-    pub decoded_nodes: Vec<bvh::DecodedNode>,
+    /// The world mesh's packed BVH.
+    pub packed_nodes: &'a [crate::types::PackedNode],
+    /// The packed BVH widened to f32, made on first use ([`SceneView::decoded_nodes`]):
+    /// only one-mesh scenes and the flat walk's tests walk it.
+    decoded: std::sync::OnceLock<Vec<bvh::DecodedNode>>,
     /// How intersections are found.
     pub traversal: Traversal,
     /// Brute force: each object's triangle range.
@@ -95,14 +98,17 @@ impl<'a> SceneView<'a> {
             texels: &buffers.texels,
             sample_table: &frame.sample_table,
             features: frame.features,
-            decoded_nodes: if frame.features.packed_nodes {
-                bvh::decode_packed(&buffers.packed_nodes)
-            } else {
-                Vec::new()
-            },
+            packed_nodes: &buffers.packed_nodes,
+            decoded: std::sync::OnceLock::new(),
             traversal,
             mesh_ranges,
         }
+    }
+
+    /// The packed BVH widened to f32 (decoded on the first call).
+    pub fn decoded_nodes(&self) -> &[bvh::DecodedNode] {
+        self.decoded
+            .get_or_init(|| bvh::decode_packed(self.packed_nodes))
     }
 
     /// Trace a ray with this view's traversal (see [`bvh::traverse`]).
