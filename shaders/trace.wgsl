@@ -160,13 +160,7 @@ fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
         if has && !found {
             color += task.weight * params.background;
         }
-        // Where this lane found nothing, a stand-in surface (the first triangle or
-        // object) keeps it in the row's shadow walks, dead.
-        var at = hit;
-        if !found {
-            at = Hit(1.0, 0.0, 0.0, 0u, 0u, PART_SURFACE);
-        }
-        let s = surface_cone(ray, at, task.cone);
+        let s = surface_cone(ray, hit_or_stand_in(hit), task.cone);
         let mat = materials[s.material];
         if AOVS && found && task.depth == 0u {
             let albedo = surface_albedo(s, mat);
@@ -193,13 +187,18 @@ struct Primary {
     local_weight: f32,
 }
 
-fn primary_at(ray: Ray, first_hit: Hit) -> Primary {
-    var hit = first_hit;
-    let found = hit.object != NO_HIT;
-    if !found {
-        hit = Hit(1.0, 0.0, 0.0, 0u, 0u, PART_SURFACE);
+// `hit`, or where it is no hit a stand-in (the first triangle or object), whose surface
+// keeps a lane without one in the row's shadow walks, dead.
+fn hit_or_stand_in(hit: Hit) -> Hit {
+    if hit.object == NO_HIT {
+        return Hit(1.0, 0.0, 0.0, 0u, 0u, PART_SURFACE);
     }
-    let s = surface_at(ray, hit);
+    return hit;
+}
+
+fn primary_at(ray: Ray, hit: Hit) -> Primary {
+    let found = hit.object != NO_HIT;
+    let s = surface_at(ray, hit_or_stand_in(hit));
     let mat = materials[s.material];
     return Primary(s, mat, found, 1.0 - mat.reflectivity - mat.transparency);
 }

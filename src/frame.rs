@@ -101,15 +101,8 @@ impl Features {
     pub fn walked_flat(&self, packets: bool) -> Self {
         Self {
             flat: self.flat && packets,
-            quads: self.quads && packets,
             ..*self
         }
-    }
-
-    /// Whether the row packets trace four pixels per lane (`main_quads` in
-    /// shaders/trace.wgsl): see [`Features::quads`].
-    pub fn packet_quads(&self) -> bool {
-        self.quads
     }
 
     /// What a scene's buffers and constants need.

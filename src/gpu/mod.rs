@@ -195,6 +195,12 @@ impl GpuContext {
         self.packets && features.allows_packets()
     }
 
+    /// Whether the row packets trace four pixels per lane for a scene with `features`
+    /// (the `main_quads` entry point).
+    pub fn quads_for(&self, features: &crate::frame::Features) -> bool {
+        self.packets_for(features) && features.quads
+    }
+
     /// The directory the pipelines' shaders come from, when not the built-in ones.
     pub fn shader_dir(&self) -> Option<&shaders::ShaderDir> {
         self.shader_dir.as_ref()
@@ -212,11 +218,11 @@ impl GpuContext {
             return Ok(p.clone());
         }
         let packets = self.packets_for(features);
-        let walked = features.walked_flat(packets);
-        let constants = walked.constants();
+        let constants = features.walked_flat(packets).constants();
         let dir = self.shader_dir();
+        let quads = self.quads_for(features);
         let compiled = std::sync::Arc::new(Pipelines {
-            trace: trace::pipeline(&self.device, &constants, split, (packets, walked.quads), dir)
+            trace: trace::pipeline(&self.device, &constants, split, (packets, quads), dir)
                 .map_err(Error::Gpu)?,
             reconstruct: reconstruct::pipeline(&self.device, &constants, dir)
                 .map_err(Error::Gpu)?,

@@ -31,7 +31,7 @@ pub struct GpuRenderer<'a> {
     aovs: bool,
     /// Whether each invocation traces four pixels in 2x2 cells: the row packets
     /// (shared/rows.wgsl, the lanes of a row sharing their loads) without a ray tree
-    /// (`Features::packet_quads`).
+    /// (`GpuContext::quads_for`).
     quads: bool,
 }
 
@@ -306,7 +306,7 @@ impl<'a> GpuRenderer<'a> {
             readback,
             max_tile_pixels,
             max_batch: options.batch_spp,
-            quads: packets && frame.features.packet_quads(),
+            quads: ctx.quads_for(&frame.features),
             aovs,
         };
         Ok((renderer, options))
