@@ -2,8 +2,6 @@
 // sum of every sample within the filter's radius of its centre (the report's chapter 6),
 // added to the film so that sample batches accumulate. Twin: src/cpu/reconstruct.rs.
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> tile: Tile;
 @group(0) @binding(2) var<storage, read> samples: array<Sample>;
 @group(0) @binding(3) var<storage, read_write> film: array<FilmPixel>;
 // Only with AOVS: the samples' first hits and the pixels' AOV sums.
@@ -55,6 +53,7 @@ fn filter_1d(x: f32) -> f32 {
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    load_uniforms();
     if id.x >= tile.out_size.x || id.y >= tile.out_size.y {
         return;
     }

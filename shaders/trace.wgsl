@@ -3,14 +3,27 @@
 // by max_depth) iteratively with a stack of weighted rays, and write the sample.
 // Twin: src/cpu/trace.rs. Shared modules are prepended by src/gpu/shaders.rs.
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> tile: Tile;
+// Bindings 0 (params) and 1 (tile) are declared by shared/uniforms.wgsl.
 // Bindings 2 (nodes), 3 (triangles), 4 (shading), 5 (vertices) and 15 (packed nodes) are
 // declared by src/gpu/split.rs with their `*_at` loaders: a buffer larger than one
 // binding is split over several.
 @group(0) @binding(6) var<storage, read> objects: array<Object>;
 @group(0) @binding(7) var<storage, read> materials: array<Material>;
 @group(0) @binding(8) var<storage, read> lights: array<Light>;
+// The same lights as a uniform buffer, where there are at most LIGHT_TABLE_SIZE of them
+// (LIGHT_TABLE). The loops over the lights read light i in every lane at once: llvmpipe
+// reads a uniform buffer at such an offset with one scalar load per word, a storage
+// buffer with a loop over the lanes per word (see shared/rows.wgsl, `flat_objects`).
+const LIGHT_TABLE_SIZE: u32 = 1024u;
+@group(0) @binding(96) var<uniform> light_table: array<Light, LIGHT_TABLE_SIZE>;
+
+// Light `i` (the same in every lane).
+fn light_at(i: u32) -> Light {
+    if LIGHT_TABLE {
+        return light_table[i];
+    }
+    return lights[i];
+}
 @group(0) @binding(9) var<storage, read> textures: array<TextureInfo>;
 @group(0) @binding(10) var<storage, read> texels: array<u32>;
 @group(0) @binding(11) var<storage, read_write> samples: array<Sample>;
@@ -316,6 +329,7 @@ fn block_pixel(wg: vec3<u32>, lid: vec3<u32>) -> vec2<u32> {
 // Each lane walks alone: one pixel per invocation.
 @compute @workgroup_size(8, 8)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    load_uniforms();
     let id = block_pixel(wg, lid);
     if !window_pixel(id) {
         return;
@@ -338,6 +352,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
 // Lanes whose pixel lies beyond the trace window stay in the row's walks, dead.
 @compute @workgroup_size(8, 8)
 fn main_rows(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    load_uniforms();
     let id = block_pixel(wg, lid);
     let live = window_pixel(id);
     for (var s = 0u; s < tile.sample_count; s++) {
@@ -355,6 +370,7 @@ fn main_rows(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
 // pixels lie beyond the trace window trace nothing but stay in the row's walks.
 @compute @workgroup_size(8, 8)
 fn main_quads(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    load_uniforms();
     let id0 = vec2<u32>(
         wg.x * 16u + (lid.y & 1u) * 8u + (lid.x & 3u),
         wg.y * 16u + (lid.y >> 1u) * 4u + (lid.x >> 2u),

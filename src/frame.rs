@@ -10,6 +10,14 @@ use crate::types::{PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params};
 /// every one of them.
 pub const FLAT_MAX_ANALYTIC: usize = 32;
 
+/// Objects a flat scene has at most (its analytic ones and the world mesh): the size of
+/// the row packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/rows.wgsl).
+pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + 1;
+
+/// Lights a scene has at most for the trace stage to read them from a uniform buffer
+/// (`LIGHT_TABLE_SIZE` in shaders/trace.wgsl: 64 KiB).
+pub const LIGHT_TABLE_SIZE: usize = 1024;
+
 /// Whether flat scenes may be traced as such: `STRAHL_FLAT=0` keeps every scene on the
 /// top-level walk (for measuring the two against each other).
 fn flat_allowed() -> bool {
@@ -60,6 +68,8 @@ pub struct Features {
     pub ray_tree: bool,
     /// Shadow rays look at every crossing.
     pub transparent_shadows: bool,
+    /// The lights are read from the uniform light table (at most [`LIGHT_TABLE_SIZE`]).
+    pub light_table: bool,
     /// AOVs are written.
     pub aovs: bool,
     /// `SamplerKind` as a number.
@@ -83,6 +93,7 @@ impl Features {
             specular: true,
             ray_tree: true,
             transparent_shadows: true,
+            light_table: false,
             aovs: true,
             sampler,
             filter,
@@ -141,6 +152,7 @@ impl Features {
             specular: m.iter().any(|m| m.specular.iter().any(|&c| c > 0.0)),
             ray_tree,
             transparent_shadows: params.flags & PARAMS_TRANSPARENT_SHADOWS != 0,
+            light_table: buffers.lights.len() <= LIGHT_TABLE_SIZE,
             aovs: params.flags & PARAMS_AOVS != 0,
             sampler: params.sampler_kind,
             filter: params.filter_kind,
@@ -161,6 +173,7 @@ impl Features {
             ("SPECULAR", b(self.specular)),
             ("RAY_TREE", b(self.ray_tree)),
             ("TRANSPARENT_SHADOWS", b(self.transparent_shadows)),
+            ("LIGHT_TABLE", b(self.light_table)),
             ("AOVS", b(self.aovs)),
             ("SAMPLER", self.sampler as f64),
             ("FILTER", self.filter as f64),

@@ -119,7 +119,7 @@ pub fn tile_batch(out: &Window, trace: &Window, sample_first: u32, sample_count:
         out_size: [out.width, out.height],
         sample_first,
         sample_count,
-        pad0: 0,
+        zero: 0,
         pad1: 0,
     }
 }

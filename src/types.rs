@@ -332,8 +332,9 @@ pub struct Tile {
     pub sample_first: u32,
     /// Samples per pixel in this batch.
     pub sample_count: u32,
-    /// Padding.
-    pub pad0: u32,
+    /// Always 0: the index through which the stages read both uniform buffers
+    /// (`load_uniforms` in `shaders/shared/uniforms.wgsl`).
+    pub zero: u32,
     /// Padding.
     pub pad1: u32,
 }

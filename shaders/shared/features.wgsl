@@ -25,6 +25,8 @@ override SPECULAR: bool = true;
 override RAY_TREE: bool = true;
 // Some material is transparent, so shadow rays look at every crossing.
 override TRANSPARENT_SHADOWS: bool = true;
+// The lights fit the trace stage's uniform light table (`light_at`).
+override LIGHT_TABLE: bool = false;
 // Depth, normal and albedo AOVs are written.
 override AOVS: bool = false;
 // The sampler (`SAMPLER_*`) and the reconstruction filter (`FILTER_*`).

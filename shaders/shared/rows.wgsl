@@ -21,9 +21,15 @@
 
 const PACKETS: bool = true;
 
-// The objects as words (the same buffer as `objects`, bound by name with the packets),
-// for `row_object`.
-@group(0) @binding(99) var<storage, read> object_words: array<u32>;
+// The objects of a flat scene (at most FLAT_MAX_ANALYTIC analytic ones and the world
+// mesh), the same buffer as `objects` bound as a uniform buffer (src/gpu/renderer.rs),
+// for the flat walks' loops over them. The loop index is the same in every lane, and
+// llvmpipe reads a uniform buffer at a lane-invariant offset with one scalar load per
+// word, where a storage buffer costs a loop over the lanes per word (Mesa 22.3's
+// `emit_load_mem`; the two loads per object of the earlier `object_words` view were
+// 15% of room.toml's camera rays).
+const FLAT_OBJECTS: u32 = 33u;
+@group(0) @binding(99) var<uniform> flat_objects: array<Object, FLAT_OBJECTS>;
 
 // Or and sum over the row's 8 lanes, from broadcasts of fixed lanes (register extracts
 // on llvmpipe, where subgroupOr and subgroupAdd are loops over the lanes: 5% slower).
@@ -62,25 +68,6 @@ fn row_node(i: u32, lane: u32) -> PackedNode {
     return PackedNode(
         vec4<u32>(subgroupBroadcast(w, 0u), subgroupBroadcast(w, 1u), subgroupBroadcast(w, 2u), subgroupBroadcast(w, 3u)),
         vec4<u32>(subgroupBroadcast(w, 4u), subgroupBroadcast(w, 5u), subgroupBroadcast(w, 6u), subgroupBroadcast(w, 7u)),
-    );
-}
-
-// Object `i`, the same in every lane: lane k loads words k and k + 8 of its 16, and
-// broadcasts share them (two gathers for the row instead of sixteen per lane).
-fn row_object(i: u32, lane: u32) -> Object {
-    let lo = bitcast<f32>(object_words[i * 16u + lane]);
-    let hi = object_words[i * 16u + 8u + lane];
-    let h = bitcast<f32>(hi);
-    return Object(
-        array<vec4<f32>, 3>(
-            vec4<f32>(subgroupBroadcast(lo, 0u), subgroupBroadcast(lo, 1u), subgroupBroadcast(lo, 2u), subgroupBroadcast(lo, 3u)),
-            vec4<f32>(subgroupBroadcast(lo, 4u), subgroupBroadcast(lo, 5u), subgroupBroadcast(lo, 6u), subgroupBroadcast(lo, 7u)),
-            vec4<f32>(subgroupBroadcast(h, 0u), subgroupBroadcast(h, 1u), subgroupBroadcast(h, 2u), subgroupBroadcast(h, 3u)),
-        ),
-        subgroupBroadcast(hi, 4u),
-        subgroupBroadcast(hi, 5u),
-        subgroupBroadcast(hi, 6u),
-        subgroupBroadcast(hi, 7u),
     );
 }
 
@@ -192,9 +179,8 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     var a3 = Trace(no_hit(r.t_max.w), 1.0);
     var live = r.live;
     var world = NO_HIT;
-    let lane = subgroupExclusiveAdd(1u) & 7u;
     for (var i = 0u; i < params.unbounded_first + params.unbounded_count; i++) {
-        let obj = row_object(i, lane);
+        let obj = flat_objects[i];
         if obj.kind == OBJECT_MESH {
             world = i;
             continue;
@@ -269,9 +255,8 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     var a = Trace(no_hit(t_max), 1.0);
     var alive = live;
     var world = NO_HIT;
-    let lane = subgroupExclusiveAdd(1u) & 7u;
     for (var i = 0u; i < params.unbounded_first + params.unbounded_count; i++) {
-        let obj = row_object(i, lane);
+        let obj = flat_objects[i];
         if obj.kind == OBJECT_MESH {
             world = i;
             continue;

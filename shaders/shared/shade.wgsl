@@ -323,7 +323,7 @@ fn shade_local(s: Surface, dir: vec3<f32>, mat: Material) -> vec3<f32> {
     var color = mat.emission + mat.ambient * tex * params.ambient;
     let origin = offset_origin(s.position, s.geo_normal, s.magnitude);
     for (var i = 0u; i < params.light_count; i++) {
-        let r = light_ray(s, origin, lights[i], true);
+        let r = light_ray(s, origin, light_at(i), true);
         if !r.lit {
             continue;
         }
@@ -381,7 +381,7 @@ fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded) -> Quad {
     let q2 = offset_origin(p2.s.position, p2.s.geo_normal, p2.s.magnitude);
     let q3 = offset_origin(p3.s.position, p3.s.geo_normal, p3.s.magnitude);
     for (var i = 0u; i < params.light_count; i++) {
-        let light = lights[i];
+        let light = light_at(i);
         let r0 = light_ray(p0.s, q0, light, p0.live);
         let r1 = light_ray(p1.s, q1, light, p1.live);
         let r2 = light_ray(p2.s, q2, light, p2.live);
@@ -405,7 +405,7 @@ fn shade_row(p: Shaded) -> vec3<f32> {
     var color = k[0];
     let origin = offset_origin(p.s.position, p.s.geo_normal, p.s.magnitude);
     for (var i = 0u; i < params.light_count; i++) {
-        let r = light_ray(p.s, origin, lights[i], p.live);
+        let r = light_ray(p.s, origin, light_at(i), p.live);
         shadow_rays += u32(r.lit);
         let t = traverse_row1(r.origin, r.dir, r.t_max, true, r.lit);
         color += shaded_term(p, k[1], r, t);

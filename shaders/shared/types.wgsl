@@ -185,7 +185,8 @@ struct Tile {
     // First sample index of this batch and the number of samples per pixel in it.
     sample_first: u32,
     sample_count: u32,
-    pad0: u32,
+    // Always 0 (see shared/uniforms.wgsl).
+    zero: u32,
     pad1: u32,
 }
 

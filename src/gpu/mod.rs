@@ -218,6 +218,7 @@ impl GpuContext {
             return Ok(p.clone());
         }
         let packets = self.packets_for(features);
+        log::debug!("compiling the pipelines for {features:?} (row packets: {packets})");
         let constants = features.walked_flat(packets).constants();
         let dir = self.shader_dir();
         let quads = self.quads_for(features);

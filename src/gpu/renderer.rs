@@ -89,7 +89,7 @@ impl<'a> GpuRenderer<'a> {
         // The geometry arrays, each cut into chunks that fit one binding.
         let split = SplitLayout::for_buffers(buffers, max_binding);
         let packets = ctx.packets_for(&frame.features);
-        let storage_bindings = 9 + split.all_bindings(packets).len() as u32 + u32::from(packets);
+        let storage_bindings = 9 + split.all_bindings(packets).len() as u32;
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
         if storage_bindings > allowed {
             return Err(Error::Gpu(format!(
@@ -133,8 +133,32 @@ impl<'a> GpuRenderer<'a> {
             }
         }
         let objects = storage("objects", &non_empty(&buffers.objects))?;
+        // The row packets' flat walks read the objects from a uniform buffer of
+        // `FLAT_OBJECTS` (shared/rows.wgsl), zero-padded.
+        let flat_objects = packets.then(|| {
+            let mut table = vec![Object::default(); crate::frame::FLAT_OBJECTS];
+            for (slot, o) in table.iter_mut().zip(&buffers.objects) {
+                *slot = *o;
+            }
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("flat objects"),
+                contents: bytemuck::cast_slice(&table),
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
+        });
         let materials = storage("materials", &non_empty(&buffers.materials))?;
         let lights = storage("lights", &non_empty(&buffers.lights))?;
+        // And as a uniform buffer of `LIGHT_TABLE_SIZE` (trace.wgsl), zero-padded (all
+        // zero when there are more lights: the stage then reads `lights`).
+        let mut light_table = vec![Light::default(); crate::frame::LIGHT_TABLE_SIZE];
+        if frame.features.light_table {
+            light_table[..buffers.lights.len()].copy_from_slice(&buffers.lights);
+        }
+        let light_table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("light table"),
+            contents: bytemuck::cast_slice(&light_table),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
         let textures = storage("texture table", &non_empty(&buffers.textures))?;
         let texels = storage("texels", &non_empty(&buffers.texels))?;
         let sample_table = storage("sample table", &non_empty(&frame.sample_table))?;
@@ -245,11 +269,12 @@ impl<'a> GpuRenderer<'a> {
         let bind_err =
             |stage: &str, e: String| Error::Gpu(format!("binding the {stage} stage: {e}"));
         let mut trace_named: Vec<(&str, &wgpu::Buffer)> = vec![
-            ("params", &params_buffer),
-            ("tile", &tile),
+            ("params_uniform", &params_buffer),
+            ("tile_uniform", &tile),
             ("objects", &objects),
             ("materials", &materials),
             ("lights", &lights),
+            ("light_table", &light_table),
             ("textures", &textures),
             ("texels", &texels),
             ("samples", &samples),
@@ -257,9 +282,8 @@ impl<'a> GpuRenderer<'a> {
             ("sample_table", &sample_table),
             ("aov_samples", &aov_samples),
         ];
-        if packets {
-            // The row packets read the objects a word at a time (shared/rows.wgsl).
-            trace_named.push(("object_words", &objects));
+        if let Some(table) = &flat_objects {
+            trace_named.push(("flat_objects", table));
         }
         let trace_group = pipelines
             .trace
@@ -274,8 +298,8 @@ impl<'a> GpuRenderer<'a> {
             .bind_group(
                 device,
                 &[
-                    ("params", &params_buffer),
-                    ("tile", &tile),
+                    ("params_uniform", &params_buffer),
+                    ("tile_uniform", &tile),
                     ("samples", &samples),
                     ("film", &film),
                     ("aov_samples", &aov_samples),

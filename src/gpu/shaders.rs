@@ -12,6 +12,10 @@ const FEATURES: Source = (
     "shared/features.wgsl",
     include_str!("../../shaders/shared/features.wgsl"),
 );
+const UNIFORMS: Source = (
+    "shared/uniforms.wgsl",
+    include_str!("../../shaders/shared/uniforms.wgsl"),
+);
 const RNG: Source = (
     "shared/rng.wgsl",
     include_str!("../../shaders/shared/rng.wgsl"),
@@ -67,14 +71,15 @@ pub struct Stage {
 pub const TRACE_STAGE: Stage = Stage {
     name: "trace",
     modules: &[
-        TYPES, FEATURES, RNG, CAMERA, INTERSECT, BVH, LANES, TEXTURE, SHADE, SAMPLING, TRACE,
+        TYPES, FEATURES, UNIFORMS, RNG, CAMERA, INTERSECT, BVH, LANES, TEXTURE, SHADE, SAMPLING,
+        TRACE,
     ],
 };
 
 /// The reconstruction stage (`shaders/reconstruct.wgsl`).
 pub const RECONSTRUCT_STAGE: Stage = Stage {
     name: "reconstruct",
-    modules: &[TYPES, FEATURES, RECONSTRUCT],
+    modules: &[TYPES, FEATURES, UNIFORMS, RECONSTRUCT],
 };
 
 /// Every stage.

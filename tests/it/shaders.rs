@@ -174,3 +174,61 @@ fn a_shader_dir_that_does_not_validate_is_refused() {
         "{e}"
     );
 }
+
+/// lavapipe compiles a shader again whenever its pipeline is bound anew if an `if` or a
+/// loop bound depends on a uniform-buffer word read at a constant offset (it "inlines"
+/// those words; shared/uniforms.wgsl): every frame paid a whole compile. So every
+/// uniform buffer is read at a run-time index, except the one word that supplies it
+/// (`tile_uniform[0].zero` in `load_uniforms`).
+#[test]
+fn uniform_buffers_are_read_at_run_time_offsets() {
+    use naga::{AddressSpace, Expression};
+    let split = strahl::gpu::split::SplitLayout::unsplit();
+    for stage in STAGES {
+        for packets in [false, true] {
+            let module = stage.validate_from(&split, packets, None).unwrap();
+            let uniform = |g: naga::Handle<naga::GlobalVariable>| {
+                let var = &module.global_variables[g];
+                (var.space == AddressSpace::Uniform).then(|| var.name.clone().unwrap_or_default())
+            };
+            let functions = module
+                .functions
+                .iter()
+                .map(|(_, f)| f)
+                .chain(module.entry_points.iter().map(|e| &e.function));
+            let mut supplied = 0;
+            for f in functions {
+                let fname = f.name.clone().unwrap_or_default();
+                for (h, e) in f.expressions.iter() {
+                    let Expression::GlobalVariable(g) = *e else {
+                        continue;
+                    };
+                    let Some(name) = uniform(g) else { continue };
+                    for (_, user) in f.expressions.iter() {
+                        match *user {
+                            Expression::Access { base, .. } if base == h => {}
+                            Expression::AccessIndex { base, index: 0 }
+                                if base == h
+                                    && name == "tile_uniform"
+                                    && fname == "load_uniforms" =>
+                            {
+                                supplied += 1;
+                            }
+                            Expression::AccessIndex { base, .. }
+                            | Expression::Load { pointer: base }
+                                if base == h =>
+                            {
+                                panic!(
+                                    "{} (packets {packets}): `{fname}` reads `{name}` at a constant offset: {user:?}",
+                                    stage.name
+                                )
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+            }
+            assert_eq!(supplied, 1, "{}: the index comes from one word", stage.name);
+        }
+    }
+}
