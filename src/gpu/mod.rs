@@ -207,7 +207,7 @@ impl GpuContext {
     }
 
     /// The stages' pipelines specialised to `features` (compiled once per device and
-    /// features; lavapipe compiles again on the first dispatch).
+    /// features; lavapipe compiles with LLVM on the first dispatch).
     pub fn pipelines(
         &self,
         features: &crate::frame::Features,
