@@ -14,7 +14,7 @@
 // (LIGHT_TABLE). The loops over the lights read light i in every lane at once: llvmpipe
 // reads a uniform buffer at such an offset with one scalar load per word, a storage
 // buffer with a loop over the lanes per word (see shared/rows.wgsl, `flat_objects`).
-const LIGHT_TABLE_SIZE: u32 = 1024u;
+const LIGHT_TABLE_SIZE: u32 = 256u;
 @group(0) @binding(96) var<uniform> light_table: array<Light, LIGHT_TABLE_SIZE>;
 
 // Light `i` (the same in every lane).

@@ -15,8 +15,9 @@ pub const FLAT_MAX_ANALYTIC: usize = 32;
 pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + 1;
 
 /// Lights a scene has at most for the trace stage to read them from a uniform buffer
-/// (`LIGHT_TABLE_SIZE` in shaders/trace.wgsl: 64 KiB).
-pub const LIGHT_TABLE_SIZE: usize = 1024;
+/// (`LIGHT_TABLE_SIZE` in shaders/trace.wgsl: 16 KiB, the least uniform block size
+/// that OpenGL ES 3 guarantees, so that the table binds on every backend).
+pub const LIGHT_TABLE_SIZE: usize = 256;
 
 /// Whether flat scenes may be traced as such: `STRAHL_FLAT=0` keeps every scene on the
 /// top-level walk (for measuring the two against each other).

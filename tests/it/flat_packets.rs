@@ -319,3 +319,31 @@ fn flat_row_aovs_match_the_cpu_twin() {
         crate::packets::assert_aovs_match(&format!("flat-aovs-{depth}"), &scene_text(depth, ""));
     }
 }
+
+/// More lights than the uniform light table holds (`LIGHT_TABLE_SIZE`): the stage reads
+/// them from the storage buffer instead, with the same images; with fewer, the table.
+#[test]
+fn more_lights_than_the_light_table_holds_match() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    let features = |scene: &Scene| {
+        let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
+        let (w, h) = (scene.image.width, scene.image.height);
+        strahl::frame::frame(scene, &buffers, w, h, 0, &scene.sampling).features
+    };
+    assert!(features(&scene(0, "")).light_table);
+    let mut extra = String::new();
+    for k in 0..strahl::frame::LIGHT_TABLE_SIZE + 1 {
+        let x = -3.0 + 6.0 * k as f32 / strahl::frame::LIGHT_TABLE_SIZE as f32;
+        extra += &format!(
+            "\n[[lights]]\ntype = \"point\"\nposition = [{x}, 3.0, {}]\ncolor = [0.004, 0.004, 0.004]\n",
+            1.0 + (k % 3) as f32
+        );
+    }
+    let scene = scene(0, &extra);
+    assert_eq!(scene.lights.len(), strahl::frame::LIGHT_TABLE_SIZE + 3);
+    assert!(!features(&scene).light_table);
+    assert_eq!(packets_and_flat(gpu, &scene), (true, true));
+    compare("many-lights", &scene, gpu, &lanes);
+}
