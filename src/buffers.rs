@@ -328,29 +328,30 @@ impl SceneBuffers {
     }
 
     fn pack_materials(&mut self, scene: &Scene) {
-        let mipped = scene::mip::mipped_textures(scene);
-        let textures = scene::mip::fit_textures(&scene.textures, &mipped, TEXEL_BUDGET);
-        let mut texture_index = Vec::with_capacity(textures.len());
-        for (t, &mips) in textures.iter().zip(&mipped) {
-            texture_index.push(self.textures.len() as u32);
-            self.textures.push(TextureInfo {
-                offset: self.texels.len() as u32,
-                width: t.width,
-                height: t.height,
-                flags: if t.srgb { TEXTURE_SRGB } else { 0 },
-                levels: if mips {
+        let storage = scene::mip::texture_storage(scene);
+        let textures = scene::mip::fit_textures(&scene.textures, &storage, TEXEL_BUDGET);
+        // Per scene texture: its image's entry and its gradient's (bump maps).
+        let mut image_index = vec![NO_TEXTURE; textures.len()];
+        let mut gradient_index = vec![NO_TEXTURE; textures.len()];
+        for (k, (t, s)) in textures.iter().zip(&storage).enumerate() {
+            if s.image {
+                let levels = if s.mipped {
                     scene::mip::level_count(t.width, t.height)
                 } else {
                     1
-                },
-                ..Default::default()
-            });
-            self.texels.extend_from_slice(&t.texels);
-            if mips {
-                self.texels.extend(scene::mip::mip_levels(t));
+                };
+                let flags = if t.srgb { TEXTURE_SRGB } else { 0 };
+                image_index[k] = self.push_texture(t, flags, levels, &t.texels);
+                if s.mipped {
+                    self.texels.extend(scene::mip::mip_levels(t));
+                }
+            }
+            if s.gradient {
+                let gradient = scene::texture::height_gradient(t);
+                gradient_index[k] = self.push_texture(t, TEXTURE_GRADIENT, 1, &gradient);
             }
         }
-        let tex = |i: Option<usize>| i.map_or(NO_TEXTURE, |i| texture_index[i]);
+        let tex = |i: Option<usize>| i.map_or(NO_TEXTURE, |i| image_index[i]);
         self.materials = scene
             .materials
             .iter()
@@ -365,7 +366,7 @@ impl SceneBuffers {
                 ior: m.desc.ior,
                 bump_strength: m.desc.bump_strength,
                 texture: tex(m.texture),
-                bump: tex(m.bump),
+                bump: m.bump.map_or(NO_TEXTURE, |i| gradient_index[i]),
                 normal_map: tex(m.normal_map),
                 flags: if scene::mip::filter_of(scene, m) == scene::TextureFilter::Bilinear {
                     MATERIAL_BILINEAR
@@ -382,6 +383,21 @@ impl SceneBuffers {
             // Keep every binding non-empty.
             self.materials.push(Material::default());
         }
+    }
+
+    /// Append a texture table entry for `t`'s size with its full-size `texels`; returns
+    /// the entry's index (further mip levels follow the texels).
+    fn push_texture(&mut self, t: &scene::Texture, flags: u32, levels: u32, texels: &[u32]) -> u32 {
+        self.textures.push(TextureInfo {
+            offset: self.texels.len() as u32,
+            width: t.width,
+            height: t.height,
+            flags,
+            levels,
+            ..Default::default()
+        });
+        self.texels.extend_from_slice(texels);
+        self.textures.len() as u32 - 1
     }
 
     /// Bytes of geometry per stored triangle (nodes, triangles, shading, vertices).

@@ -34,6 +34,9 @@ pub const FALLOFF_NONE: u32 = 0;
 pub const FALLOFF_INVERSE_SQUARE: u32 = 1;
 /// `TextureInfo::flags`: texels are sRGB-encoded colour (decoded to linear on lookup).
 pub const TEXTURE_SRGB: u32 = 1;
+/// `TextureInfo::flags`: a bump map's height gradient (`scene::texture::height_gradient`:
+/// two `i16` per texel), not an image.
+pub const TEXTURE_GRADIENT: u32 = 2;
 /// `Material::flags`: textures are looked up bilinearly in the full-size image only
 /// (otherwise trilinearly in the mip chain, at the ray cone's footprint).
 pub const MATERIAL_BILINEAR: u32 = 1;

@@ -103,12 +103,11 @@ fn normal_mapped(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, 
 
 // Tilt the normal n by the height map's gradient along the tangent frame (dpdu, dpdv).
 fn bump_normal(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, mat: Material) -> vec3<f32> {
-    let info = textures[mat.bump];
-    let du = vec2<f32>(1.0 / f32(info.width), 0.0);
-    let dv = vec2<f32>(0.0, 1.0 / f32(info.height));
-    // Height differences per texel (central differences).
-    let hu = 0.5 * (sample_texture(mat.bump, uv + du).r - sample_texture(mat.bump, uv - du).r);
-    let hv = 0.5 * (sample_texture(mat.bump, uv + dv).r - sample_texture(mat.bump, uv - dv).r);
+    // Height differences per texel (central differences, heights from 0 to 1): the
+    // gradient is in byte units.
+    let g = bilinear_gradient(textures[mat.bump], uv) * (0.5 / 255.0);
+    let hu = g.x;
+    let hv = g.y;
     let t = dpdu - n * dot(n, dpdu);
     let b = dpdv - n * dot(n, dpdv);
     if dot(t, t) == 0.0 || dot(b, b) == 0.0 {

@@ -41,19 +41,46 @@ fn texel(info: TextureInfo, x: i32, y: i32) -> vec4<f32> {
     return c;
 }
 
-// Bilinear lookup in one image at texture coordinate uv (v up: v = 1 is the top row).
-fn bilinear(info: TextureInfo, uv: vec2<f32>) -> vec4<f32> {
+// The four texels of a bilinear lookup at uv (v up: v = 1 is the top row): the top left
+// one (`x`, `y`, from -1) and the weights of the right and lower ones (`f`).
+struct Taps {
+    x: i32,
+    y: i32,
+    f: vec2<f32>,
+}
+
+fn bilinear_taps(info: TextureInfo, uv: vec2<f32>) -> Taps {
     let x = fract(uv.x) * f32(info.width) - 0.5;
     let y = fract(1.0 - uv.y) * f32(info.height) - 0.5;
     let x0 = floor(x);
     let y0 = floor(y);
-    let fx = x - x0;
-    let fy = y - y0;
-    let xi = i32(x0);
-    let yi = i32(y0);
-    let top = mix(texel(info, xi, yi), texel(info, xi + 1, yi), fx);
-    let bottom = mix(texel(info, xi, yi + 1), texel(info, xi + 1, yi + 1), fx);
-    return mix(top, bottom, fy);
+    return Taps(i32(x0), i32(y0), vec2<f32>(x - x0, y - y0));
+}
+
+// Bilinear lookup in one image at texture coordinate uv.
+fn bilinear(info: TextureInfo, uv: vec2<f32>) -> vec4<f32> {
+    let t = bilinear_taps(info, uv);
+    let top = mix(texel(info, t.x, t.y), texel(info, t.x + 1, t.y), t.f.x);
+    let bottom = mix(texel(info, t.x, t.y + 1), texel(info, t.x + 1, t.y + 1), t.f.x);
+    return mix(top, bottom, t.f.y);
+}
+
+// One texel of a height gradient (TEXTURE_GRADIENT), with repeat wrapping: the
+// differences along u and v in byte units (two i16 in one word, u in the low half).
+fn gradient_texel(info: TextureInfo, x: i32, y: i32) -> vec2<f32> {
+    let w = i32(info.width);
+    let xi = wrap_index(x, w);
+    let yi = wrap_index(y, i32(info.height));
+    let word = bitcast<i32>(texels[info.offset + u32(yi * w + xi)]);
+    return vec2<f32>(f32((word << 16u) >> 16u), f32(word >> 16u));
+}
+
+// Bilinear lookup in a height gradient at texture coordinate uv.
+fn bilinear_gradient(info: TextureInfo, uv: vec2<f32>) -> vec2<f32> {
+    let t = bilinear_taps(info, uv);
+    let top = mix(gradient_texel(info, t.x, t.y), gradient_texel(info, t.x + 1, t.y), t.f.x);
+    let bottom = mix(gradient_texel(info, t.x, t.y + 1), gradient_texel(info, t.x + 1, t.y + 1), t.f.x);
+    return mix(top, bottom, t.f.y);
 }
 
 // Bilinear lookup in a texture's full-size image.

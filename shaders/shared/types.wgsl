@@ -124,7 +124,8 @@ struct TextureInfo {
     offset: u32,
     width: u32,
     height: u32,
-    // `TEXTURE_SRGB` when the texels are sRGB-encoded colour.
+    // `TEXTURE_SRGB` when the texels are sRGB-encoded colour, `TEXTURE_GRADIENT` for a
+    // bump map's height gradient.
     flags: u32,
     // Mip levels; level k (max(1, width >> k) by max(1, height >> k) texels) follows
     // level k - 1 in `texels`.
@@ -252,6 +253,8 @@ const LIGHT_SPOT: u32 = 2u;
 const FALLOFF_NONE: u32 = 0u;
 const FALLOFF_INVERSE_SQUARE: u32 = 1u;
 const TEXTURE_SRGB: u32 = 1u;
+// A bump map's height gradient (two i16 a texel), not an image.
+const TEXTURE_GRADIENT: u32 = 2u;
 const MATERIAL_BILINEAR: u32 = 1u;
 const PACKED_LEAF: u32 = 0x80000000u;
 const PACKED_NONE: u32 = 0xffffffffu;

@@ -5,7 +5,9 @@
 use super::SceneView;
 use super::camera::Ray;
 use super::intersect::*;
-use super::texture::{NO_LOD, footprint_lod, sample_filtered, uv_tangents, uv_transform};
+use super::texture::{
+    NO_LOD, bilinear_gradient, footprint_lod, sample_filtered, uv_tangents, uv_transform,
+};
 pub use super::texture::{sample_texture, texel};
 use crate::types::*;
 use glam::{Vec2, Vec3};
@@ -140,12 +142,11 @@ pub fn bump_normal(
     dpdv: Vec3,
     mat: &Material,
 ) -> Vec3 {
+    // Height differences per texel (central differences, heights from 0 to 1): the
+    // gradient is in byte units.
     let info = &scene.textures[mat.bump as usize];
-    let du = Vec2::new(1.0 / info.width as f32, 0.0);
-    let dv = Vec2::new(0.0, 1.0 / info.height as f32);
-    let h = |uv: Vec2| sample_texture(scene, mat.bump, uv).x;
-    let hu = 0.5 * (h(uv + du) - h(uv - du));
-    let hv = 0.5 * (h(uv + dv) - h(uv - dv));
+    let g = bilinear_gradient(scene, info, uv) * (0.5 / 255.0);
+    let (hu, hv) = (g.x, g.y);
     let t = dpdu - n * n.dot(dpdu);
     let b = dpdv - n * n.dot(dpdv);
     if t.dot(t) == 0.0 || b.dot(b) == 0.0 {

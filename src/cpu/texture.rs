@@ -61,19 +61,55 @@ pub fn texel(scene: &SceneView, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
     }
 }
 
-/// Bilinear lookup in one image at texture coordinate uv (v up: v = 1 is the top row).
-pub fn bilinear(scene: &SceneView, info: &TextureInfo, uv: Vec2) -> Vec4 {
+/// The four texels of a bilinear lookup at uv (v up: v = 1 is the top row): the top left
+/// one (`x`, `y`, from -1) and the weights of the right and lower ones (`f`).
+pub struct Taps {
+    /// Column of the left texels.
+    pub x: i32,
+    /// Row of the upper texels.
+    pub y: i32,
+    /// Weights of the right column and the lower row.
+    pub f: Vec2,
+}
+
+/// The taps of a bilinear lookup in one image at texture coordinate uv.
+pub fn bilinear_taps(info: &TextureInfo, uv: Vec2) -> Taps {
     let x = fract(uv.x) * info.width as f32 - 0.5;
     let y = fract(1.0 - uv.y) * info.height as f32 - 0.5;
     let x0 = x.floor();
     let y0 = y.floor();
-    let fx = x - x0;
-    let fy = y - y0;
-    let xi = x0 as i32;
-    let yi = y0 as i32;
-    let top = texel(scene, info, xi, yi).lerp(texel(scene, info, xi + 1, yi), fx);
-    let bottom = texel(scene, info, xi, yi + 1).lerp(texel(scene, info, xi + 1, yi + 1), fx);
-    top.lerp(bottom, fy)
+    Taps {
+        x: x0 as i32,
+        y: y0 as i32,
+        f: Vec2::new(x - x0, y - y0),
+    }
+}
+
+/// Bilinear lookup in one image at texture coordinate uv (v up: v = 1 is the top row).
+pub fn bilinear(scene: &SceneView, info: &TextureInfo, uv: Vec2) -> Vec4 {
+    let Taps { x, y, f } = bilinear_taps(info, uv);
+    let top = texel(scene, info, x, y).lerp(texel(scene, info, x + 1, y), f.x);
+    let bottom = texel(scene, info, x, y + 1).lerp(texel(scene, info, x + 1, y + 1), f.x);
+    top.lerp(bottom, f.y)
+}
+
+/// One texel of a height gradient (`TEXTURE_GRADIENT`), with repeat wrapping: the
+/// differences along u and v in byte units.
+pub fn gradient_texel(scene: &SceneView, info: &TextureInfo, x: i32, y: i32) -> Vec2 {
+    let w = info.width as i32;
+    let xi = wrap_index(x, w);
+    let yi = wrap_index(y, info.height as i32);
+    let word = scene.texels[(info.offset + (yi * w + xi) as u32) as usize] as i32;
+    Vec2::new(((word << 16) >> 16) as f32, (word >> 16) as f32)
+}
+
+/// Bilinear lookup in a height gradient at texture coordinate uv.
+pub fn bilinear_gradient(scene: &SceneView, info: &TextureInfo, uv: Vec2) -> Vec2 {
+    let Taps { x, y, f } = bilinear_taps(info, uv);
+    let g = |dx, dy| gradient_texel(scene, info, x + dx, y + dy);
+    let top = g(0, 0).lerp(g(1, 0), f.x);
+    let bottom = g(0, 1).lerp(g(1, 1), f.x);
+    top.lerp(bottom, f.y)
 }
 
 /// Bilinear lookup in a texture's full-size image.
@@ -152,4 +188,59 @@ pub fn footprint_lod(cone: Vec2, t: f32, dir: Vec3, ng: Vec3, tu: Vec3, tv: Vec3
     }
     let cos_theta = ng.dot(dir).abs().max(MIN_COS);
     (width / cos_theta).log2() - 0.5 * area.log2()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::texture::{Texture, height_gradient};
+
+    /// A bilinear lookup of a height map's gradient gives the central differences of four
+    /// height lookups one texel to either side, as bump mapping took them before, up to
+    /// rounding; anywhere, across the wrap too.
+    #[test]
+    fn the_gradient_lookup_is_the_four_height_lookups() {
+        let (w, h) = (7u32, 5u32);
+        let rgba: Vec<u8> = (0..w * h)
+            .flat_map(|k| [((k * 89 + 7) % 256) as u8, 0, 0, 255])
+            .collect();
+        let t = Texture::from_rgba8("h".into(), w, h, &rgba, false);
+        let mut texels = t.texels.clone();
+        texels.extend(height_gradient(&t));
+        let image = TextureInfo {
+            width: w,
+            height: h,
+            levels: 1,
+            ..Default::default()
+        };
+        let gradient = TextureInfo {
+            offset: w * h,
+            flags: TEXTURE_GRADIENT,
+            ..image
+        };
+        let params = Params::default();
+        let frame = crate::frame::Frame {
+            params,
+            sample_table: vec![[0.0; 2]],
+            features: crate::frame::Features::all(0, 0),
+        };
+        let buffers = crate::buffers::SceneBuffers {
+            textures: vec![image, gradient],
+            texels,
+            ..Default::default()
+        };
+        let scene = SceneView::new(&buffers, &frame, super::super::Traversal::Bvh);
+        let du = Vec2::new(1.0 / w as f32, 0.0);
+        let dv = Vec2::new(0.0, 1.0 / h as f32);
+        let height = |uv: Vec2| bilinear(&scene, &image, uv).x;
+        for k in 0..200 {
+            let uv = Vec2::new((k as f32 * 0.6180339).fract(), (k as f32 * 0.7548777).fract());
+            let four = Vec2::new(
+                height(uv + du) - height(uv - du),
+                height(uv + dv) - height(uv - dv),
+            );
+            let one = bilinear_gradient(&scene, &gradient, uv) / 255.0;
+            assert!((four - one).abs().max_element() < 1e-4, "at {uv}: {four} against {one}");
+        }
+    }
 }

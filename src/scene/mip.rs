@@ -118,37 +118,63 @@ pub fn filter_of(scene: &Scene, m: &Material) -> TextureFilter {
     m.desc.texture_filter.unwrap_or(scene.image.texture_filter)
 }
 
-/// Which of the scene's textures get a mip chain: colour textures and normal maps of
-/// trilinear materials (bump maps are looked up in the full-size image).
-pub fn mipped_textures(scene: &Scene) -> Vec<bool> {
-    let mut mipped = vec![false; scene.textures.len()];
-    for m in &scene.materials {
-        if filter_of(scene, m) == TextureFilter::Trilinear {
-            for t in [m.texture, m.normal_map].into_iter().flatten() {
-                mipped[t] = true;
-            }
-        }
-    }
-    mipped
+/// How a texture is stored in the texel buffer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Storage {
+    /// As an image (a colour texture or a normal map).
+    pub image: bool,
+    /// With the image, its mip chain.
+    pub mipped: bool,
+    /// As a bump map: its height gradient ([`super::texture::height_gradient`]).
+    pub gradient: bool,
 }
 
-/// Texels a texture takes in the texel buffer, with its mip chain when `mipped`.
-pub fn stored_texels(t: &Texture, mipped: bool) -> usize {
-    if mipped {
-        chain_texels(t.width, t.height)
-    } else {
-        t.texels.len()
+impl Storage {
+    /// An image, with its mip chain when `mipped`.
+    pub fn image(mipped: bool) -> Self {
+        Self {
+            image: true,
+            mipped,
+            gradient: false,
+        }
     }
+}
+
+/// How each of the scene's textures is stored: colour textures and normal maps as
+/// images, with a mip chain for trilinear materials; bump maps as height gradients
+/// (looked up in the full-size image).
+pub fn texture_storage(scene: &Scene) -> Vec<Storage> {
+    let mut out = vec![Storage::default(); scene.textures.len()];
+    for m in &scene.materials {
+        for t in [m.texture, m.normal_map].into_iter().flatten() {
+            out[t].image = true;
+            out[t].mipped |= filter_of(scene, m) == TextureFilter::Trilinear;
+        }
+        if let Some(t) = m.bump {
+            out[t].gradient = true;
+        }
+    }
+    out
+}
+
+/// Texels a texture takes in the texel buffer as `storage` says.
+pub fn stored_texels(t: &Texture, storage: Storage) -> usize {
+    let image = match (storage.image, storage.mipped) {
+        (false, _) => 0,
+        (true, false) => t.texels.len(),
+        (true, true) => chain_texels(t.width, t.height),
+    };
+    image + if storage.gradient { t.texels.len() } else { 0 }
 }
 
 /// The scene's textures, with the largest halved (and a warning logged) until all fit in
-/// `budget` texels (counting the mip chains of the `mipped` ones).
-pub fn fit_textures(textures: &[Texture], mipped: &[bool], budget: usize) -> Vec<Texture> {
+/// `budget` texels (stored as `storage` says).
+pub fn fit_textures(textures: &[Texture], storage: &[Storage], budget: usize) -> Vec<Texture> {
     let mut out = textures.to_vec();
     let total = |out: &[Texture]| -> usize {
         out.iter()
-            .zip(mipped)
-            .map(|(t, &m)| stored_texels(t, m))
+            .zip(storage)
+            .map(|(t, &s)| stored_texels(t, s))
             .sum()
     };
     while total(&out) > budget {
@@ -209,9 +235,18 @@ mod tests {
         let big = Texture::from_rgba8("big".into(), 64, 32, &[200; 64 * 32 * 4], true);
         let small = Texture::from_rgba8("small".into(), 8, 8, &[10; 8 * 8 * 4], true);
         // 64x32 + 8x8 = 2112 texels; halving the big one once gives 576.
-        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 600);
+        let plain = [Storage::image(false); 2];
+        let fitted = fit_textures(&[big.clone(), small.clone()], &plain, 600);
         assert_eq!((fitted[0].width, fitted[0].height), (32, 16));
-        let fitted = fit_textures(&[big.clone(), small.clone()], &[false, false], 200);
+        // Stored as an image and as a gradient, it counts twice: 4096 + 64, then 1024 +
+        // 64, then 256 + 64.
+        let both = Storage {
+            gradient: true,
+            ..Storage::image(false)
+        };
+        let fitted = fit_textures(&[big.clone(), small.clone()], &[both, plain[1]], 600);
+        assert_eq!((fitted[0].width, fitted[0].height), (16, 8));
+        let fitted = fit_textures(&[big.clone(), small.clone()], &plain, 200);
         assert_eq!((fitted[0].width, fitted[0].height), (16, 8));
         assert_eq!(fitted[1], small);
         assert!(
@@ -221,7 +256,7 @@ mod tests {
                 .all(|&t| t == u32::from_le_bytes([200; 4]))
         );
         assert_eq!(
-            fit_textures(std::slice::from_ref(&big), &[true], 1 << 20)[0],
+            fit_textures(std::slice::from_ref(&big), &[Storage::image(true)], 1 << 20)[0],
             big
         );
     }

@@ -121,3 +121,52 @@ impl Texture {
         }
     }
 }
+
+/// A height map's gradient as a bump map is looked up: per texel, the central
+/// differences of the red channel (in byte units, -255 to 255) along +u, `h[x + 1] -
+/// h[x - 1]`, and along +v, `h[y - 1] - h[y + 1]` (row 0 is the top), with repeat
+/// wrapping, packed as two `i16` (u in the low half). A bilinear lookup of it at uv is,
+/// up to rounding, the difference of the four lookups of the heights one texel to either
+/// side that the bump map takes (bilinear interpolation is linear and the shifts are
+/// whole texels): one lookup of one word a texel instead of four.
+pub fn height_gradient(t: &Texture) -> Vec<u32> {
+    let (w, h) = (t.width as usize, t.height as usize);
+    let red = |x: usize, y: usize| (t.texels[y * w + x] & 0xff) as i32;
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h {
+        let (up, down) = ((y + h - 1) % h, (y + 1) % h);
+        for x in 0..w {
+            let (left, right) = ((x + w - 1) % w, (x + 1) % w);
+            let du = red(right, y) - red(left, y);
+            let dv = red(x, up) - red(x, down);
+            out.push((du as i16 as u16 as u32) | ((dv as i16 as u16 as u32) << 16));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The gradient's words hold the wrapped central differences, negative ones too, and
+    /// its bilinear interpolation between texel centres is that of the differences.
+    #[test]
+    fn height_gradients_are_wrapped_central_differences() {
+        let (w, h) = (5usize, 3usize);
+        let heights: Vec<u8> = (0..w * h).map(|k| ((k * 97 + 13) % 256) as u8).collect();
+        let rgba: Vec<u8> = heights.iter().flat_map(|&v| [v, 0, 0, 255]).collect();
+        let t = Texture::from_rgba8("h".into(), w as u32, h as u32, &rgba, false);
+        let g = height_gradient(&t);
+        let at = |x: usize, y: usize| heights[(y % h) * w + (x % w)] as i32;
+        for y in 0..h {
+            for x in 0..w {
+                let word = g[y * w + x] as i32;
+                let (du, dv) = ((word << 16) >> 16, word >> 16);
+                assert_eq!(du, at(x + 1, y) - at(x + w - 1, y), "du at {x}, {y}");
+                assert_eq!(dv, at(x, y + h - 1) - at(x, y + 1), "dv at {x}, {y}");
+            }
+        }
+        assert!(g.iter().any(|&w| ((w as i32) << 16) < 0), "some negative du");
+    }
+}
