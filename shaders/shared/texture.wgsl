@@ -83,11 +83,6 @@ fn bilinear_gradient(info: TextureInfo, uv: vec2<f32>) -> vec2<f32> {
     return mix(top, bottom, t.f.y);
 }
 
-// Bilinear lookup in a texture's full-size image.
-fn sample_texture(index: u32, uv: vec2<f32>) -> vec4<f32> {
-    return bilinear(textures[index], uv);
-}
-
 // Mip level `level` of a texture (levels follow each other in `texels`).
 fn mip_level(info: TextureInfo, level: u32) -> TextureInfo {
     var l = info;

@@ -8,7 +8,7 @@ use super::intersect::*;
 use super::texture::{
     NO_LOD, bilinear_gradient, footprint_lod, sample_filtered, uv_tangents, uv_transform,
 };
-pub use super::texture::{sample_texture, texel};
+pub use super::texture::texel;
 use crate::types::*;
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;

@@ -112,11 +112,6 @@ pub fn bilinear_gradient(scene: &SceneView, info: &TextureInfo, uv: Vec2) -> Vec
     top.lerp(bottom, f.y)
 }
 
-/// Bilinear lookup in a texture's full-size image.
-pub fn sample_texture(scene: &SceneView, index: u32, uv: Vec2) -> Vec4 {
-    bilinear(scene, &scene.textures[index as usize], uv)
-}
-
 /// Mip level `level` of a texture (levels follow each other in the texel buffer).
 pub fn mip_level(info: &TextureInfo, level: u32) -> TextureInfo {
     let mut l = *info;
