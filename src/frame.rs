@@ -6,13 +6,7 @@ use crate::film::SamplingSettings;
 use crate::scene::Scene;
 use crate::types::{PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params};
 
-/// The most analytic objects a scene may have for [`Features::flat`]: each ray tests
-/// every one of them.
-pub const FLAT_MAX_ANALYTIC: usize = 32;
-
-/// Objects a flat scene has at most (its analytic ones and the world mesh): the size of
-/// the row packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/rows.wgsl).
-pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + 1;
+pub use crate::buffers::{FLAT_MAX_ANALYTIC, FLAT_OBJECTS};
 
 /// Lights a scene has at most for the trace stage to read them from a uniform buffer
 /// (`LIGHT_TABLE_SIZE` in shaders/trace.wgsl: 16 KiB, the least uniform block size
@@ -44,9 +38,11 @@ pub struct Features {
     pub two_level: bool,
     /// Traverse the world mesh's packed BVH (without `two_level`, or with `flat`).
     pub packed_nodes: bool,
-    /// With `two_level`: no mesh instances (after baking) and at most
-    /// [`FLAT_MAX_ANALYTIC`] analytic objects, so that a ray tests a list of the analytic
-    /// objects and walks the world mesh's packed BVH instead of the top-level BVH.
+    /// With `two_level`: at most [`FLAT_OBJECTS`] objects, of them at most
+    /// [`FLAT_MAX_ANALYTIC`] analytic, every mesh (the world mesh and any instances left
+    /// after baking) with a packed BVH, so that a ray tests a list of the analytic
+    /// objects and walks each mesh's packed BVH instead of the top-level BVH
+    /// (`SceneBuffers::flat_objects`).
     pub flat: bool,
     /// With the row packets, each lane traces four pixels (the `main_quads` entry point
     /// of shaders/trace.wgsl; not a pipeline constant): one mesh in world space without
@@ -126,13 +122,7 @@ impl Features {
             && buffers.objects[0].material == NO_MATERIAL
             && buffers.objects[0].world_to_object
                 == crate::scene::transform::affine_rows(&glam::Mat4::IDENTITY);
-        let analytic = buffers.objects.iter().filter(|o| o.kind != OBJECT_MESH);
-        let has_mesh = buffers.objects.iter().any(|o| o.kind == OBJECT_MESH);
-        let flat = !one_world_mesh
-            && flat_allowed()
-            && buffers.instances == 0
-            && analytic.count() <= FLAT_MAX_ANALYTIC
-            && (!has_mesh || !buffers.packed_nodes.is_empty());
+        let flat = !one_world_mesh && flat_allowed() && !buffers.flat_objects.is_empty();
         let m = &buffers.materials;
         let textures = m.iter().any(|m| m.texture != NO_TEXTURE);
         let bump = m
@@ -274,6 +264,10 @@ fn params(
         table_patterns: 1,
         strata: crate::film::strata(sampling.spp),
         packed_root: buffers.packed_root,
+        flat_analytic: buffers.flat_analytic,
+        flat_meshes: buffers.flat_objects.len() as u32 - buffers.flat_analytic,
+        pad0: 0,
+        pad1: 0,
         pixel_spread: crate::scene::mip::pixel_spread(cam.fov, height),
     }
 }

@@ -315,6 +315,14 @@ pub struct Params {
     pub packed_root: u32,
     /// Spread angle (radians) of a camera ray's cone: the angle one pixel subtends.
     pub pixel_spread: f32,
+    /// Flat scenes: the analytic entries at the start of the flat object table.
+    pub flat_analytic: u32,
+    /// Flat scenes: the mesh entries after them.
+    pub flat_meshes: u32,
+    /// Padding.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
 }
 
 /// One dispatch's window of the image.

@@ -230,9 +230,6 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
     if !TWO_LEVEL && PACKED_NODES {
         return traverse_packed(origin, dir, t_max, shadow);
     }
-    if FLAT {
-        return traverse_flat(origin, dir, t_max, shadow);
-    }
     var result = Trace(no_hit(t_max), 1.0);
     if ANALYTIC {
         for (var i = params.unbounded_first; i < params.unbounded_first + params.unbounded_count; i++) {
@@ -332,39 +329,4 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
         index = stack[sp];
     }
     return result;
-}
-
-// With FLAT (no mesh instances, few analytic objects): the scene is the world mesh's
-// packed BVH and a short list of analytic objects. A ray tests every analytic object
-// first (in the order of the objects), then walks the packed BVH up to the nearest of
-// them; `join_flat` joins the two traces. Twin: `traverse_flat` in src/cpu/bvh.rs; the
-// row packets' form is `traverse_flat4` in shared/rows.wgsl.
-fn traverse_flat(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trace {
-    var result = Trace(no_hit(t_max), 1.0);
-    var world = NO_HIT;
-    for (var i = 0u; i < params.unbounded_first + params.unbounded_count; i++) {
-        let obj = objects[i];
-        if obj.kind == OBJECT_MESH {
-            world = i;
-        } else if cross_analytic(obj, i, origin, dir, shadow, &result) {
-            return result;
-        }
-    }
-    if !PACKED_NODES {
-        return result;
-    }
-    return join_flat(result, traverse_packed(origin, dir, result.hit.t, shadow), world);
-}
-
-// The trace of a FLAT scene from its analytic objects' trace `a` and the world mesh's
-// `mesh` (traced up to `a`'s hit): the mesh's hit where it found one (as a hit of object
-// `world`), the product of both transmittances.
-fn join_flat(a: Trace, mesh: Trace, world: u32) -> Trace {
-    var r = a;
-    if mesh.hit.prim != NO_HIT {
-        r.hit = mesh.hit;
-        r.hit.object = world;
-    }
-    r.transmittance = a.transmittance * mesh.transmittance;
-    return r;
 }

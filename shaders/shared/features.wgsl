@@ -7,9 +7,9 @@
 override TWO_LEVEL: bool = true;
 // Without TWO_LEVEL: traverse the mesh's packed BVH (half-precision child boxes).
 override PACKED_NODES: bool = false;
-// With TWO_LEVEL: no mesh instances and few analytic objects, so a ray tests the list of
-// analytic objects and walks the world mesh's packed BVH (PACKED_NODES, where there is
-// one) instead of the top-level BVH (shared/bvh.wgsl, `traverse_flat`).
+// With TWO_LEVEL and the row packets only: few objects (`flat_objects`), so a ray tests
+// the list of analytic objects and walks each mesh's packed BVH (PACKED_NODES, where
+// there is a mesh) instead of the top-level BVH (shared/rows.wgsl, `traverse_flat1`).
 override FLAT: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;

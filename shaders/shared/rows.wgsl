@@ -21,9 +21,10 @@
 
 const PACKETS: bool = true;
 
-// The objects of a flat scene (at most FLAT_MAX_ANALYTIC analytic ones and the world
-// mesh), the same buffer as `objects` bound as a uniform buffer (src/gpu/renderer.rs),
-// for the flat walks' loops over them. The loop index is the same in every lane, and
+// The objects of a flat scene (at most FLAT_OBJECTS; src/buffers/flat.rs): its
+// `params.flat_analytic` analytic objects, each with `root` its index in `objects`, then
+// its `params.flat_meshes` meshes (the world mesh, instances), each with `root` its packed
+// root and `flags` its index in `objects`; a uniform buffer, for the flat walks' loops. The loop index is the same in every lane, and
 // llvmpipe reads a uniform buffer at a lane-invariant offset with one scalar load per
 // word, where a storage buffer costs a loop over the lanes per word (Mesa 22.3's
 // `emit_load_mem`; the two loads per object of the earlier `object_words` view were
@@ -96,10 +97,12 @@ fn ray_children(n: PackedNode, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, alive
     return vec2<i32>(select(0i, 1i, hit.x) | select(0i, 2i, hit.y), vote);
 }
 
-// One ray's test of leaf triangle `k`; a shadow ray that is blocked stops being `alive`.
-fn ray_triangle(tri: Triangle, k: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result: ptr<function, Trace>, alive: ptr<function, bool>) {
+// One ray's test of leaf triangle `k` (of a mesh instance with `material`, or
+// NO_MATERIAL for the triangles' own); a shadow ray that is blocked stops being `alive`.
+fn ray_triangle(tri: Triangle, k: u32, material: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result: ptr<function, Trace>, alive: ptr<function, bool>) {
     let h = intersect_triangle(tri, o, d, (*result).hit.t);
-    if *alive && h.x != T_INF && cross_surface(result, shadow, tri.material, Hit(h.x, h.y, h.z, 0u, k, PART_SURFACE)) {
+    let m = select(tri.material, material, material != NO_MATERIAL);
+    if *alive && h.x != T_INF && cross_surface(result, shadow, m, Hit(h.x, h.y, h.z, 0u, k, PART_SURFACE)) {
         *alive = false;
     }
 }
@@ -111,8 +114,9 @@ fn ray_triangle(tri: Triangle, k: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool,
 // blocked, the row once all of its rays are. More rays per lane share each node's load
 // and the row's decisions, though the row walks more nodes: two rays per lane were about
 // +30% over one, four about +20% to +25% over two (4 interleaved runs each, bunny and
-// dragon).
-fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
+// dragon). `root` is the mesh's packed root, `material` its instance's material (or
+// NO_MATERIAL); the rays are in the mesh's space.
+fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 {
     var t0 = Trace(no_hit(r.t_max.x), 1.0);
     var t1 = Trace(no_hit(r.t_max.y), 1.0);
     var t2 = Trace(no_hit(r.t_max.z), 1.0);
@@ -128,7 +132,7 @@ fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
     // Every lane of the row is here: its rank is its index.
     let lane = subgroupExclusiveAdd(1u) & 7u;
     var sp = 0u;
-    var current = params.packed_root;
+    var current = root;
     loop {
         loop {
             if (current & PACKED_LEAF) != 0u {
@@ -151,10 +155,10 @@ fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
         let range = packed_leaf_range(current);
         for (var k = range.x; k < range.y; k++) {
             let tri = row_triangle(k, lane);
-            ray_triangle(tri, k, r.o0, r.d0, shadow, &t0, &alive0);
-            ray_triangle(tri, k, r.o1, r.d1, shadow, &t1, &alive1);
-            ray_triangle(tri, k, r.o2, r.d2, shadow, &t2, &alive2);
-            ray_triangle(tri, k, r.o3, r.d3, shadow, &t3, &alive3);
+            ray_triangle(tri, k, material, r.o0, r.d0, shadow, &t0, &alive0);
+            ray_triangle(tri, k, material, r.o1, r.d1, shadow, &t1, &alive1);
+            ray_triangle(tri, k, material, r.o2, r.d2, shadow, &t2, &alive2);
+            ray_triangle(tri, k, material, r.o3, r.d3, shadow, &t3, &alive3);
         }
         if shadow && row_or(u32(alive0 || alive1 || alive2 || alive3)) == 0u {
             break;
@@ -168,41 +172,54 @@ fn traverse_packet4(r: Rays4, shadow: bool) -> Trace4 {
     return Trace4(t0, t1, t2, t3);
 }
 
-// `traverse_flat` for the whole row, four rays per lane: each lane tests its rays against
-// every analytic object (the same object in every lane at a time), then the row walks
-// the world mesh's packed BVH up to each ray's nearest analytic hit. Shadow rays blocked
-// by an analytic object ride along dead.
+// A flat scene (FLAT) for the whole row, four rays per lane: each lane tests its rays
+// against every analytic object (the same object in every lane at a time), then the row
+// walks each mesh's packed BVH (in the mesh's space) up to each ray's nearest hit so far.
+// Shadow rays that are blocked ride along dead. Twin: `traverse_flat` in src/cpu/bvh.rs.
 fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     var a0 = Trace(no_hit(r.t_max.x), 1.0);
     var a1 = Trace(no_hit(r.t_max.y), 1.0);
     var a2 = Trace(no_hit(r.t_max.z), 1.0);
     var a3 = Trace(no_hit(r.t_max.w), 1.0);
     var live = r.live;
-    var world = NO_HIT;
-    for (var i = 0u; i < params.unbounded_first + params.unbounded_count; i++) {
+    for (var i = 0u; i < params.flat_analytic; i++) {
         let obj = flat_objects[i];
-        if obj.kind == OBJECT_MESH {
-            world = i;
-            continue;
-        }
-        live.x = live.x && !cross_analytic(obj, i, r.o0, r.d0, shadow, &a0);
-        live.y = live.y && !cross_analytic(obj, i, r.o1, r.d1, shadow, &a1);
-        live.z = live.z && !cross_analytic(obj, i, r.o2, r.d2, shadow, &a2);
-        live.w = live.w && !cross_analytic(obj, i, r.o3, r.d3, shadow, &a3);
+        live.x = live.x && !cross_analytic(obj, obj.root, r.o0, r.d0, shadow, &a0);
+        live.y = live.y && !cross_analytic(obj, obj.root, r.o1, r.d1, shadow, &a1);
+        live.z = live.z && !cross_analytic(obj, obj.root, r.o2, r.d2, shadow, &a2);
+        live.w = live.w && !cross_analytic(obj, obj.root, r.o3, r.d3, shadow, &a3);
     }
     if !PACKED_NODES {
         return Trace4(a0, a1, a2, a3);
     }
-    let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
-    let m = traverse_packet4(Rays4(r.o0, r.d0, r.o1, r.d1, r.o2, r.d2, r.o3, r.d3, t_max, live), shadow);
-    return Trace4(join_flat(a0, m.a, world), join_flat(a1, m.b, world), join_flat(a2, m.c, world), join_flat(a3, m.d, world));
+    for (var i = params.flat_analytic; i < params.flat_analytic + params.flat_meshes; i++) {
+        let obj = flat_objects[i];
+        let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
+        let o0 = to_object_point(obj, r.o0);
+        let o1 = to_object_point(obj, r.o1);
+        let o2 = to_object_point(obj, r.o2);
+        let o3 = to_object_point(obj, r.o3);
+        let d0 = to_object_vector(obj, r.d0);
+        let d1 = to_object_vector(obj, r.d1);
+        let d2 = to_object_vector(obj, r.d2);
+        let d3 = to_object_vector(obj, r.d3);
+        let m = traverse_packet4(obj.root, obj.material, Rays4(o0, d0, o1, d1, o2, d2, o3, d3, t_max, live), shadow);
+        a0 = join_flat(a0, m.a, obj.flags);
+        a1 = join_flat(a1, m.b, obj.flags);
+        a2 = join_flat(a2, m.c, obj.flags);
+        a3 = join_flat(a3, m.d, obj.flags);
+        if shadow {
+            live = live & vec4<bool>(a0.transmittance != 0.0, a1.transmittance != 0.0, a2.transmittance != 0.0, a3.transmittance != 0.0);
+        }
+    }
+    return Trace4(a0, a1, a2, a3);
 }
 
 // Trace this lane's four rays. Called by all lanes of the row together (see the top of
 // this module).
 fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
     if !TWO_LEVEL && PACKED_NODES {
-        return traverse_packet4(r, shadow);
+        return traverse_packet4(params.packed_root, NO_MATERIAL, r, shadow);
     }
     if FLAT {
         return traverse_flat4(r, shadow);
@@ -213,13 +230,13 @@ fn traverse_row4(r: Rays4, shadow: bool) -> Trace4 {
 }
 
 // `traverse_packet4` with one ray per lane (the ray tree's form).
-fn traverse_packet1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
+fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
     var t = Trace(no_hit(t_max), 1.0);
     let inv = safe_inverse(d);
     var alive = live;
     let lane = subgroupExclusiveAdd(1u) & 7u;
     var sp = 0u;
-    var current = params.packed_root;
+    var current = root;
     loop {
         loop {
             if (current & PACKED_LEAF) != 0u {
@@ -236,7 +253,7 @@ fn traverse_packet1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: 
         }
         let range = packed_leaf_range(current);
         for (var k = range.x; k < range.y; k++) {
-            ray_triangle(row_triangle(k, lane), k, o, d, shadow, &t, &alive);
+            ray_triangle(row_triangle(k, lane), k, material, o, d, shadow, &t, &alive);
         }
         if shadow && !row_any(alive) {
             break;
@@ -254,25 +271,38 @@ fn traverse_packet1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: 
 fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
     var a = Trace(no_hit(t_max), 1.0);
     var alive = live;
-    var world = NO_HIT;
-    for (var i = 0u; i < params.unbounded_first + params.unbounded_count; i++) {
+    for (var i = 0u; i < params.flat_analytic; i++) {
         let obj = flat_objects[i];
-        if obj.kind == OBJECT_MESH {
-            world = i;
-            continue;
-        }
-        alive = alive && !cross_analytic(obj, i, o, d, shadow, &a);
+        alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
     }
     if !PACKED_NODES {
         return a;
     }
-    return join_flat(a, traverse_packet1(o, d, a.hit.t, alive, shadow), world);
+    for (var i = params.flat_analytic; i < params.flat_analytic + params.flat_meshes; i++) {
+        let obj = flat_objects[i];
+        let m = traverse_packet1(obj.root, obj.material, to_object_point(obj, o), to_object_vector(obj, d), a.hit.t, alive, shadow);
+        a = join_flat(a, m, obj.flags);
+        alive = alive && !(shadow && a.transmittance == 0.0);
+    }
+    return a;
+}
+
+// The trace `a` joined with a mesh's `mesh` (traced up to `a`'s hit): the mesh's hit
+// where it found one (as a hit of object `object`), the product of both transmittances.
+fn join_flat(a: Trace, mesh: Trace, object: u32) -> Trace {
+    var r = a;
+    if mesh.hit.prim != NO_HIT {
+        r.hit = mesh.hit;
+        r.hit.object = object;
+    }
+    r.transmittance = a.transmittance * mesh.transmittance;
+    return r;
 }
 
 // One ray per lane (the ray tree's form). Called by all lanes of the row together.
 fn traverse_row1(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, live: bool) -> Trace {
     if !TWO_LEVEL && PACKED_NODES {
-        return traverse_packet1(origin, dir, t_max, live, shadow);
+        return traverse_packet1(params.packed_root, NO_MATERIAL, origin, dir, t_max, live, shadow);
     }
     if FLAT {
         return traverse_flat1(origin, dir, t_max, live, shadow);

@@ -173,6 +173,12 @@ struct Params {
     packed_root: u32,
     // Spread angle (radians) of a camera ray's cone: the angle one pixel subtends.
     pixel_spread: f32,
+    // FLAT scenes: the analytic entries at the start of `flat_objects` (shared/rows.wgsl)
+    // and the mesh entries after them.
+    flat_analytic: u32,
+    flat_meshes: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 // Must be kept in sync with `Tile` in src/types.rs.

@@ -314,15 +314,14 @@ pub fn decode_packed(nodes: &[crate::types::PackedNode]) -> Vec<DecodedNode> {
 fn visit_packed_leaf(
     scene: &SceneView,
     leaf: u32,
-    o: Vec3,
-    d: Vec3,
-    shadow: bool,
+    material: u32,
+    ray: (Vec3, Vec3, bool),
     result: &mut Trace,
 ) -> bool {
     let first = leaf & 0x07ff_ffff;
     let count = (leaf >> 27) & 15;
     for k in first..first + count {
-        if visit_triangle(scene, k, 0, NO_MATERIAL, (o, d, shadow), result) {
+        if visit_triangle(scene, k, 0, material, ray, result) {
             return true;
         }
     }
@@ -341,11 +340,15 @@ pub fn traverse_packed(
     shadow: bool,
 ) -> Trace {
     let mut stack = [0u32; STACK_SIZE];
-    traverse_packed_with(scene, origin, dir, t_max, shadow, &mut stack)
+    let mesh = (scene.params.packed_root, NO_MATERIAL);
+    traverse_packed_with(scene, mesh, origin, dir, t_max, shadow, &mut stack)
 }
 
+/// [`traverse_packed`] of the mesh whose packed root and instance material (or
+/// [`NO_MATERIAL`]) are `mesh`, the ray in that mesh's space.
 fn traverse_packed_with(
     scene: &SceneView,
+    mesh: (u32, u32),
     origin: Vec3,
     dir: Vec3,
     t_max: f32,
@@ -361,7 +364,7 @@ fn traverse_packed_with(
     let o = [0, 1, 2].map(|k| glam::Vec4::splat(origin[k]));
     let inv = [0, 1, 2].map(|k| glam::Vec4::splat(inv_d[k]));
     let mut sp = 0usize;
-    let mut current = scene.params.packed_root;
+    let mut current = mesh.0;
     let nodes = scene.decoded_nodes();
     loop {
         // Descend until this ray holds a leaf (on the GPU, lanes then test leaves together).
@@ -403,7 +406,7 @@ fn traverse_packed_with(
         if current == PACKED_NONE {
             break;
         }
-        if visit_packed_leaf(scene, current, origin, dir, shadow, &mut result) {
+        if visit_packed_leaf(scene, current, mesh.1, (origin, dir, shadow), &mut result) {
             return result;
         }
         if sp == 0 {
@@ -415,10 +418,11 @@ fn traverse_packed_with(
     result
 }
 
-/// [`traverse`] for a flat scene (`Features::flat`: no mesh instances, few analytic
-/// objects): every analytic object in the order of the objects, then the world mesh's
-/// packed BVH up to the nearest of them, joined as [`join_flat`] says. Twin of
-/// `traverse_flat` in `shaders/shared/bvh.wgsl` (and of the row packets' `traverse_flat4`).
+/// [`traverse`] for a flat scene (`Features::flat`: few objects, listed in
+/// `SceneBuffers::flat_objects`): every analytic object in the table's order, then each
+/// mesh's packed BVH (the ray in the mesh's space) up to the nearest hit so far, joined
+/// as [`join_flat`] says. Twin of the row packets' `traverse_flat1` and `traverse_flat4`
+/// in `shaders/shared/rows.wgsl`.
 pub fn traverse_flat(
     scene: &SceneView,
     origin: Vec3,
@@ -431,29 +435,36 @@ pub fn traverse_flat(
         hit: no_hit(t_max),
         transmittance: 1.0,
     };
-    let mut world = NO_HIT;
-    for i in 0..p.unbounded_first + p.unbounded_count {
-        if scene.objects[i as usize].kind == OBJECT_MESH {
-            world = i;
-        } else if visit_analytic(scene, i, origin, dir, shadow, &mut result) {
+    let (analytic, meshes) = scene.flat_objects.split_at(p.flat_analytic as usize);
+    for obj in analytic {
+        if visit_analytic(scene, obj.root, origin, dir, shadow, &mut result) {
             return result;
         }
     }
     if !scene.features.packed_nodes {
         return result;
     }
-    let mesh = traverse_packed(scene, origin, dir, result.hit.t, shadow);
-    join_flat(result, mesh, world)
+    let mut stack = [0u32; STACK_SIZE];
+    for obj in &meshes[..p.flat_meshes as usize] {
+        let (o, d) = (to_object_point(obj, origin), to_object_vector(obj, dir));
+        let mesh = (obj.root, obj.material);
+        let m = traverse_packed_with(scene, mesh, o, d, result.hit.t, shadow, &mut stack);
+        result = join_flat(result, m, obj.flags);
+        if shadow && result.transmittance == 0.0 {
+            return result;
+        }
+    }
+    result
 }
 
-/// The trace of a flat scene from its analytic objects' trace `a` and the world mesh's
-/// `mesh` (traced up to `a`'s hit): the mesh's hit where it found one (as a hit of object
-/// `world`), the product of both transmittances. Twin of `join_flat`.
-fn join_flat(a: Trace, mesh: Trace, world: u32) -> Trace {
+/// The trace `a` joined with a mesh's `mesh` (traced up to `a`'s hit): the mesh's hit
+/// where it found one (as a hit of object `object`), the product of both transmittances.
+/// Twin of `join_flat`.
+fn join_flat(a: Trace, mesh: Trace, object: u32) -> Trace {
     let mut r = a;
     if mesh.hit.prim != NO_HIT {
         r.hit = mesh.hit;
-        r.hit.object = world;
+        r.hit.object = object;
     }
     r.transmittance = a.transmittance * mesh.transmittance;
     r

@@ -56,8 +56,10 @@ pub struct SceneView<'a> {
     pub sample_table: &'a [[f32; 2]],
     /// The parts of the trace the scene uses (the twin of the shader's overrides).
     pub features: crate::frame::Features,
-    /// The world mesh's packed BVH.
+    /// The world mesh's packed BVH (and in a flat scene each instanced mesh's).
     pub packed_nodes: &'a [crate::types::PackedNode],
+    /// The flat walks' object table (`SceneBuffers::flat_objects`).
+    pub flat_objects: &'a [Object],
     /// The packed BVH widened to f32, made on first use ([`SceneView::decoded_nodes`]):
     /// only one-mesh scenes and the flat walk's tests walk it.
     decoded: std::sync::OnceLock<Vec<bvh::DecodedNode>>,
@@ -99,6 +101,7 @@ impl<'a> SceneView<'a> {
             sample_table: &frame.sample_table,
             features: frame.features,
             packed_nodes: &buffers.packed_nodes,
+            flat_objects: &buffers.flat_objects,
             decoded: std::sync::OnceLock::new(),
             traversal,
             mesh_ranges,

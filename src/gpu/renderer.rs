@@ -133,32 +133,23 @@ impl<'a> GpuRenderer<'a> {
             }
         }
         let objects = storage("objects", &non_empty(&buffers.objects))?;
-        // The row packets' flat walks read the objects from a uniform buffer of
-        // `FLAT_OBJECTS` (shared/rows.wgsl), zero-padded.
+        // The row packets' flat walks read their object table from a uniform buffer of
+        // `FLAT_OBJECTS` (shared/rows.wgsl).
         let flat_objects = packets.then(|| {
-            let mut table = vec![Object::default(); crate::frame::FLAT_OBJECTS];
-            for (slot, o) in table.iter_mut().zip(&buffers.objects) {
-                *slot = *o;
-            }
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("flat objects"),
-                contents: bytemuck::cast_slice(&table),
-                usage: wgpu::BufferUsages::UNIFORM,
-            })
+            let flat = if frame.features.flat { &buffers.flat_objects[..] } else { &[] };
+            uniform_table(device, "flat objects", flat, crate::frame::FLAT_OBJECTS)
         });
         let materials = storage("materials", &non_empty(&buffers.materials))?;
         let lights = storage("lights", &non_empty(&buffers.lights))?;
-        // And as a uniform buffer of `LIGHT_TABLE_SIZE` (trace.wgsl), zero-padded (all
-        // zero when there are more lights: the stage then reads `lights`).
-        let mut light_table = vec![Light::default(); crate::frame::LIGHT_TABLE_SIZE];
-        if frame.features.light_table {
-            light_table[..buffers.lights.len()].copy_from_slice(&buffers.lights);
-        }
-        let light_table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("light table"),
-            contents: bytemuck::cast_slice(&light_table),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
+        // And as a uniform buffer of `LIGHT_TABLE_SIZE` (trace.wgsl; all zero when there
+        // are more lights: the stage then reads `lights`).
+        let lights_in_table = if frame.features.light_table { &buffers.lights[..] } else { &[] };
+        let light_table = uniform_table(
+            device,
+            "light table",
+            lights_in_table,
+            crate::frame::LIGHT_TABLE_SIZE,
+        );
         let textures = storage("texture table", &non_empty(&buffers.textures))?;
         let texels = storage("texels", &non_empty(&buffers.texels))?;
         let sample_table = storage("sample table", &non_empty(&frame.sample_table))?;
@@ -528,4 +519,21 @@ impl TileRenderer for GpuRenderer<'_> {
     fn device_name(&self) -> String {
         super::describe(&self.ctx.info)
     }
+}
+
+/// A uniform buffer of `len` entries: `items`, then zeros (a WGSL array of fixed size).
+fn uniform_table<T: bytemuck::Pod + Default>(
+    device: &wgpu::Device,
+    label: &str,
+    items: &[T],
+    len: usize,
+) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    let mut table = vec![T::default(); len];
+    table[..items.len()].copy_from_slice(items);
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(&table),
+        usage: wgpu::BufferUsages::UNIFORM,
+    })
 }

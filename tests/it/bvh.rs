@@ -165,6 +165,32 @@ fn flat_walk_matches_brute_force() {
     });
 }
 
+/// The flat walk with the torus instances kept (not baked): the world mesh and each
+/// instance walked in its own space over its packed BVH, the twin of the row packets'
+/// `traverse_flat1` on scenes of a few instances.
+#[test]
+fn flat_walk_of_instances_matches_brute_force() {
+    let scene = mixed_scene("flat-instances");
+    let accel = AccelOptions {
+        flatten_triangles: 0,
+        ..AccelOptions::default()
+    };
+    let buffers = SceneBuffers::build(&scene, &accel).unwrap();
+    assert_eq!(buffers.instances, 2, "the instances are kept");
+    assert_eq!(buffers.flat_objects.len(), buffers.objects.len());
+    assert_eq!(buffers.flat_analytic, 4, "sphere, cylinder, quad, plane");
+    let frame = strahl::frame::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
+    assert!(frame.features.flat && frame.features.packed_nodes);
+    assert_eq!(
+        frame.params.flat_meshes, 3,
+        "the world mesh and two instances"
+    );
+    let view = SceneView::new(&buffers, &frame, Traversal::Bvh);
+    check_walk_against_brute_force(&buffers, &frame, 4000, |o, d, t, shadow| {
+        strahl::cpu::bvh::traverse_flat(&view, o, d, t, shadow)
+    });
+}
+
 #[test]
 fn sah_bvh_matches_brute_force() {
     check_against_brute_force(&mixed_scene("sah"), &AccelOptions::default(), 4000);

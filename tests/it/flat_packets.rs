@@ -1,6 +1,5 @@
-//! Row packets on flat scenes (no mesh instances, a few analytic objects): every shape
-//! (sphere, cylinder with caps, quad, plane, triangles), instances baked into the world
-//! mesh, transparent shadows, an image whose edges are no multiple of the 8x4 pixel block
+//! Row packets on flat scenes (a few objects): every shape (sphere, cylinder with caps,
+//! quad, plane, triangles), instances baked into the world mesh and instances kept, transparent shadows, an image whose edges are no multiple of the 8x4 pixel block
 //! of a row (partial rows); and the same scene's ray tree to max_depth 8. The packet
 //! images must be the per-lane walk's exactly and the CPU twin's within the usual
 //! bounds; ray counts likewise.
@@ -266,6 +265,47 @@ fn flattened_instances_take_the_packets_and_match() {
     assert!(buffers.triangles.len() > 2 * scene.meshes[0].triangles.len());
     assert_eq!(packets_and_flat(gpu, &scene), (true, true));
     compare("instances", &scene, gpu, &lanes);
+}
+
+/// `n` instances of the torus in a row above the scene, under rotations and non-uniform
+/// scales, one of glass and one a mirror (instance materials), the rest the mesh's own.
+fn torus_instances(n: usize) -> String {
+    let torus = common::root().join("assets/torus.obj");
+    let mut extra = format!("[meshes.ring]\nfile = \"{}\"\n", torus.display());
+    for k in 0..n {
+        let x = -2.4 + 4.8 * k as f32 / n.max(2) as f32;
+        let material = match k % 4 {
+            1 => "material = \"glass\"\n",
+            2 => "material = \"mirror\"\n",
+            _ => "",
+        };
+        extra.push_str(&format!(
+            "\n[[objects]]\ntype = \"instance\"\nmesh = \"ring\"\n{material}transform = [{{ scale = [0.3, 0.45, 0.2] }}, {{ rotate = [{}, {}, 0.0] }}, {{ translate = [{x}, 2.4, -0.6] }}]\n",
+            20.0 + 17.0 * k as f32,
+            40.0 * k as f32
+        ));
+    }
+    extra
+}
+
+/// Mesh instances that are not baked (10 of the torus: more than 4x the stored
+/// triangles) in a flat scene: the row walks each instance's packed BVH in its space,
+/// at depth 0 and with the ray tree.
+#[test]
+fn instances_that_stay_instances_take_the_packets_and_match() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    for depth in [0, 3] {
+        let scene = scene(depth, &torus_instances(10));
+        let buffers = SceneBuffers::build(&scene, &AccelOptions::default()).unwrap();
+        assert_eq!(buffers.instances, 10, "the instances are not baked");
+        assert_eq!(packets_and_flat(gpu, &scene), (true, true), "depth {depth}");
+        compare(&format!("kept-instances-{depth}"), &scene, gpu, &lanes);
+    }
+    // More objects than the flat table holds: the top-level walk.
+    let scene = scene(0, &torus_instances(strahl::frame::FLAT_OBJECTS));
+    assert_eq!(packets_and_flat(gpu, &scene), (false, false));
 }
 
 /// Analytic objects only (no world mesh): the packet walk has no BVH to walk.

@@ -9,6 +9,9 @@ use crate::types::*;
 use glam::{Mat4, Vec3};
 use std::time::Instant;
 
+pub mod flat;
+pub use flat::{FLAT_MAX_ANALYTIC, FLAT_OBJECTS};
+
 /// Build settings of the two levels.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccelOptions {
@@ -82,10 +85,16 @@ pub struct SceneBuffers {
     /// All texels.
     pub texels: Vec<u32>,
     /// The world mesh's BVH in the GPU's compact layout (see `bvh::packed`), empty
-    /// when there is no world mesh or it does not fit the layout.
+    /// when there is no world mesh or it does not fit the layout; in a flat scene with
+    /// mesh instances, each instanced mesh's packed BVH after it.
     pub packed_nodes: Vec<PackedNode>,
     /// The packed root of the world mesh.
     pub packed_root: u32,
+    /// The flat walks' object table (see [`flat::table`]), empty where the scene is not
+    /// flat: at most [`FLAT_OBJECTS`] objects, every mesh's BVH packed.
+    pub flat_objects: Vec<Object>,
+    /// Analytic entries at the start of `flat_objects` (the meshes follow them).
+    pub flat_analytic: u32,
     /// Nodes of the top-level BVH (zero when it is empty).
     pub tlas_size: u32,
     /// First unbounded object.
@@ -236,24 +245,57 @@ impl SceneBuffers {
             .collect();
         out.tlas_size = tlas_size;
         out.unbounded_first = out.objects.len() as u32;
-        for i in (0..objects.len()).filter(|&i| objects[i].1.is_none()) {
+        let unbounded: Vec<usize> = (0..objects.len())
+            .filter(|&i| objects[i].1.is_none())
+            .collect();
+        for &i in &unbounded {
             out.objects.push(place(i));
         }
         out.unbounded_count = out.objects.len() as u32 - out.unbounded_first;
 
-        // The world mesh's BVH, packed for the GPU when its coordinates fit half floats.
-        if let Some(b) = world_blas {
+        // The world mesh's BVH, packed for the GPU when its coordinates fit half floats;
+        // in a scene that fits the flat table, every instanced mesh's too.
+        let pack = |b: usize| {
             let root = blas_root[b];
             let bounds = bvh::node_box(&out.nodes[root as usize]);
             let extent = bounds.min.abs().max(bounds.max.abs()).max_element();
-            if extent <= 60000.0 {
-                let range = root as usize..root as usize + blases[b].bvh.nodes.len();
-                if let Some(packed) = bvh::packed::pack(&out.nodes, range) {
-                    out.packed_nodes = packed;
-                    out.packed_root = 0;
+            let range = root as usize..root as usize + blases[b].bvh.nodes.len();
+            (extent <= 60000.0)
+                .then(|| bvh::packed::pack(&out.nodes, range))
+                .flatten()
+        };
+        let mut packed_root_of: Vec<u32> = vec![PACKED_NONE; blases.len()];
+        let mut packed_nodes = Vec::new();
+        if let Some(b) = world_blas {
+            if let Some(packed) = pack(b) {
+                packed_root_of[b] = flat::append_packed(&mut packed_nodes, packed);
+                out.packed_root = packed_root_of[b];
+            }
+        }
+        let object_blas: Vec<Option<usize>> = tlas
+            .indices
+            .iter()
+            .map(|&k| object_blas[bounded[k as usize]])
+            .chain(unbounded.iter().map(|&i| object_blas[i]))
+            .collect();
+        if out.instances > 0 && flat::fits(&out.objects) {
+            for b in object_blas.iter().flatten() {
+                if packed_root_of[*b] == PACKED_NONE {
+                    if let Some(packed) = pack(*b) {
+                        packed_root_of[*b] = flat::append_packed(&mut packed_nodes, packed);
+                    }
                 }
             }
         }
+        let packed_roots: Vec<u32> = object_blas
+            .iter()
+            .map(|b| b.map_or(PACKED_NONE, |b| packed_root_of[b]))
+            .collect();
+        if let Some((table, analytic)) = flat::table(&out.objects, &packed_roots) {
+            out.flat_objects = table;
+            out.flat_analytic = analytic;
+        }
+        out.packed_nodes = packed_nodes;
 
         out.pack_materials(scene);
         out.lights = scene.lights.iter().map(pack_light).collect();

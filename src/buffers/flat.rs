@@ -1,0 +1,116 @@
+//! The flat walks' object table: a scene of at most [`FLAT_OBJECTS`] objects, listed for
+//! the row packets (`flat_objects` in shaders/shared/rows.wgsl; twin `traverse_flat` in
+//! src/cpu/bvh.rs), its analytic objects first and its meshes (the world mesh and any
+//! instances) after them, each mesh with its BVH in the packed layout.
+
+use crate::types::{OBJECT_MESH, Object, PACKED_LEAF, PACKED_NONE, PackedNode};
+
+/// The most analytic objects a flat scene may have: each ray tests every one of them.
+pub const FLAT_MAX_ANALYTIC: usize = 32;
+
+/// Objects a flat scene has at most (analytic ones and meshes): the size of the row
+/// packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/rows.wgsl).
+pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + 1;
+
+/// Whether a scene with these objects may be listed in the flat table.
+pub fn fits(objects: &[Object]) -> bool {
+    let analytic = objects.iter().filter(|o| o.kind != OBJECT_MESH).count();
+    !objects.is_empty() && objects.len() <= FLAT_OBJECTS && analytic <= FLAT_MAX_ANALYTIC
+}
+
+/// Append the packed BVH `packed` (its root first, references relative to it) to `all`,
+/// its interior references moved by where it lands; returns its root there.
+pub fn append_packed(all: &mut Vec<PackedNode>, packed: Vec<PackedNode>) -> u32 {
+    let base = all.len() as u32;
+    all.extend(packed.into_iter().map(|mut n| {
+        for r in &mut n.bounds_b_children[2..] {
+            if *r & PACKED_LEAF == 0 {
+                *r += base;
+            }
+        }
+        n
+    }));
+    base
+}
+
+/// The table of `objects` (as placed in the object buffer): the analytic objects in
+/// their order, then the meshes in theirs. An analytic entry keeps its object's fields,
+/// with `root` the object's index; a mesh entry has `root` its packed root
+/// (`packed_roots[index]`) and `flags` the object's index. Returns the table and its
+/// number of analytic entries; `None` when the objects do not [`fits`] or a mesh has no
+/// packed BVH.
+pub fn table(objects: &[Object], packed_roots: &[u32]) -> Option<(Vec<Object>, u32)> {
+    if !fits(objects) {
+        return None;
+    }
+    let mut table = Vec::with_capacity(objects.len());
+    for (i, o) in objects.iter().enumerate() {
+        if o.kind != OBJECT_MESH {
+            table.push(Object { root: i as u32, ..*o });
+        }
+    }
+    let analytic = table.len() as u32;
+    for (i, o) in objects.iter().enumerate() {
+        if o.kind == OBJECT_MESH {
+            let root = packed_roots[i];
+            if root == PACKED_NONE {
+                return None;
+            }
+            table.push(Object {
+                root,
+                flags: i as u32,
+                ..*o
+            });
+        }
+    }
+    Some((table, analytic))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::OBJECT_SPHERE;
+
+    fn node(refs: [u32; 2]) -> PackedNode {
+        PackedNode {
+            bounds_a: [0; 4],
+            bounds_b_children: [0, 0, refs[0], refs[1]],
+        }
+    }
+
+    #[test]
+    fn appended_bvhs_keep_leaves_and_move_interior_references() {
+        let mut all = vec![node([1, PACKED_LEAF | 3])];
+        let leaf = PACKED_LEAF | 2 << 27 | 7;
+        let root = append_packed(&mut all, vec![node([1, leaf]), node([leaf, PACKED_NONE])]);
+        assert_eq!(root, 1);
+        assert_eq!(all[1].bounds_b_children[2..], [2, leaf]);
+        assert_eq!(all[2].bounds_b_children[2..], [leaf, PACKED_NONE]);
+        assert_eq!(all[0].bounds_b_children[2..], [1, PACKED_LEAF | 3]);
+    }
+
+    #[test]
+    fn the_table_lists_analytic_objects_then_meshes_with_their_indices() {
+        let mesh = |material| Object {
+            kind: OBJECT_MESH,
+            material,
+            root: 99,
+            ..Default::default()
+        };
+        let sphere = Object {
+            kind: OBJECT_SPHERE,
+            flags: 1,
+            ..Default::default()
+        };
+        let objects = [mesh(5), sphere, mesh(6), sphere];
+        let (t, analytic) = table(&objects, &[0, PACKED_NONE, 40, PACKED_NONE]).unwrap();
+        assert_eq!(analytic, 2);
+        assert_eq!((t[0].root, t[0].flags, t[1].root), (1, 1, 3));
+        assert_eq!((t[2].root, t[2].flags, t[2].material), (0, 0, 5));
+        assert_eq!((t[3].root, t[3].flags, t[3].material), (40, 2, 6));
+        assert!(table(&objects, &[0, PACKED_NONE, PACKED_NONE, PACKED_NONE]).is_none());
+        let many = vec![sphere; FLAT_MAX_ANALYTIC + 1];
+        assert!(table(&many, &vec![PACKED_NONE; many.len()]).is_none());
+        assert!(table(&[], &[]).is_none());
+    }
+}
