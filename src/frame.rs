@@ -44,6 +44,10 @@ pub struct Features {
     /// objects and walks each mesh's packed BVH instead of the top-level BVH
     /// (`SceneBuffers::flat_objects`).
     pub flat: bool,
+    /// With `flat`: some mesh is an instance (not baked), so that the flat walks move
+    /// each mesh's rays into its space; without, the one mesh is the world mesh, walked
+    /// in world space.
+    pub flat_instances: bool,
     /// With the row packets, each lane traces four pixels (the `main_quads` entry point
     /// of shaders/trace.wgsl; not a pipeline constant): one mesh in world space without
     /// a ray tree. Elsewhere each lane traces one pixel and its ray tree: on flat scenes
@@ -82,6 +86,7 @@ impl Features {
             two_level: true,
             packed_nodes: false,
             flat: false,
+            flat_instances: false,
             quads: false,
             analytic: true,
             vertex_attributes: true,
@@ -109,6 +114,7 @@ impl Features {
     pub fn walked_flat(&self, packets: bool) -> Self {
         Self {
             flat: self.flat && packets,
+            flat_instances: self.flat_instances && packets,
             ..*self
         }
     }
@@ -136,6 +142,7 @@ impl Features {
             quads: !ray_tree && quads_for(one_world_mesh, flat),
             packed_nodes: (one_world_mesh || flat) && !buffers.packed_nodes.is_empty(),
             flat,
+            flat_instances: flat && buffers.instances > 0,
             analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
             textures,
@@ -157,6 +164,7 @@ impl Features {
             ("TWO_LEVEL", b(self.two_level)),
             ("PACKED_NODES", b(self.packed_nodes)),
             ("FLAT", b(self.flat)),
+            ("FLAT_INSTANCES", b(self.flat_instances)),
             ("ANALYTIC", b(self.analytic)),
             ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
             ("TEXTURES", b(self.textures)),

@@ -11,6 +11,9 @@ override PACKED_NODES: bool = false;
 // the list of analytic objects and walks each mesh's packed BVH (PACKED_NODES, where
 // there is a mesh) instead of the top-level BVH (shared/rows.wgsl, `traverse_flat1`).
 override FLAT: bool = false;
+// With FLAT: some mesh is an instance (in its own space); off: the one mesh is the world
+// mesh, walked in world space.
+override FLAT_INSTANCES: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;
 // Some triangle has vertex normals or UVs.

@@ -192,6 +192,13 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     if !PACKED_NODES {
         return Trace4(a0, a1, a2, a3);
     }
+    if !FLAT_INSTANCES {
+        // The world mesh alone, in world space.
+        let w = flat_objects[params.flat_analytic];
+        let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
+        let m = traverse_packet4(w.root, NO_MATERIAL, Rays4(r.o0, r.d0, r.o1, r.d1, r.o2, r.d2, r.o3, r.d3, t_max, live), shadow);
+        return Trace4(join_flat(a0, m.a, w.flags), join_flat(a1, m.b, w.flags), join_flat(a2, m.c, w.flags), join_flat(a3, m.d, w.flags));
+    }
     for (var i = params.flat_analytic; i < params.flat_analytic + params.flat_meshes; i++) {
         let obj = flat_objects[i];
         let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
@@ -277,6 +284,11 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     }
     if !PACKED_NODES {
         return a;
+    }
+    if !FLAT_INSTANCES {
+        // The world mesh alone, in world space.
+        let w = flat_objects[params.flat_analytic];
+        return join_flat(a, traverse_packet1(w.root, NO_MATERIAL, o, d, a.hit.t, alive, shadow), w.flags);
     }
     for (var i = params.flat_analytic; i < params.flat_analytic + params.flat_meshes; i++) {
         let obj = flat_objects[i];

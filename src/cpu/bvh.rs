@@ -445,6 +445,20 @@ pub fn traverse_flat(
         return result;
     }
     let mut stack = [0u32; STACK_SIZE];
+    if !scene.features.flat_instances {
+        // The world mesh alone, in world space.
+        let w = &meshes[0];
+        let m = traverse_packed_with(
+            scene,
+            (w.root, NO_MATERIAL),
+            origin,
+            dir,
+            result.hit.t,
+            shadow,
+            &mut stack,
+        );
+        return join_flat(result, m, w.flags);
+    }
     for obj in &meshes[..p.flat_meshes as usize] {
         let (o, d) = (to_object_point(obj, origin), to_object_vector(obj, dir));
         let mesh = (obj.root, obj.material);

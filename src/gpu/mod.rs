@@ -27,6 +27,9 @@ pub struct GpuContext {
     shader_dir: Option<shaders::ShaderDir>,
     /// Whether scenes that allow it are traced with row packets (shared/rows.wgsl).
     packets: bool,
+    /// Whether flat scenes with mesh instances take the row packets (see
+    /// [`GpuContext::instance_lists`]).
+    instance_lists: bool,
 }
 
 /// Compiled pipelines by the features and buffer split they were specialised to.
@@ -82,6 +85,23 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
         s += &format!(" [{}]", info.driver_info);
     }
     s
+}
+
+/// Whether the row packets should walk a flat scene's mesh instances as a list (each
+/// instance in turn) on a driver of this `driver_info`: where lavapipe loads a storage
+/// buffer lane by lane (Mesa 22 and before), which the per-lane top-level walk pays at
+/// every node, the list was 1.27x faster on 25 dragon instances; on Mesa 25 the per-lane
+/// walk was 1.7x faster (docs/performance.md). `STRAHL_INSTANCE_LISTS=0|1` decides
+/// instead, for measuring.
+pub fn instance_lists_suit(driver_info: &str) -> bool {
+    match std::env::var("STRAHL_INSTANCE_LISTS").as_deref().map(str::trim) {
+        Ok("0") => return false,
+        Ok("1") => return true,
+        _ => {}
+    }
+    let version = driver_info.split("Mesa ").nth(1);
+    let major = version.and_then(|v| v.split('.').next()?.parse::<u32>().ok());
+    major.is_some_and(|m| m <= 22)
 }
 
 /// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
@@ -164,6 +184,7 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
+        let instance_lists = instance_lists_suit(&info.driver_info);
         Ok(Self {
             adapter,
             device,
@@ -172,6 +193,7 @@ impl GpuContext {
             pipelines: Default::default(),
             shader_dir,
             packets,
+            instance_lists,
         })
     }
 
@@ -190,9 +212,24 @@ impl GpuContext {
         self
     }
 
+    /// Whether flat scenes with mesh instances take the row packets
+    /// ([`instance_lists_suit`]); elsewhere each lane walks their top level alone.
+    pub fn instance_lists(&self) -> bool {
+        self.instance_lists
+    }
+
+    /// This context with the instance lists on or off, whatever the driver.
+    pub fn with_instance_lists(mut self, on: bool) -> Self {
+        self.instance_lists = on;
+        self.pipelines = Default::default();
+        self
+    }
+
     /// Whether the trace stage takes the row packets for a scene with `features`.
     pub fn packets_for(&self, features: &crate::frame::Features) -> bool {
-        self.packets && features.allows_packets()
+        self.packets
+            && features.allows_packets()
+            && (!features.flat_instances || self.instance_lists)
     }
 
     /// Whether the row packets trace four pixels per lane for a scene with `features`
@@ -277,5 +314,22 @@ pub fn check_backend_env() -> std::result::Result<(), String> {
         Some(bad) => Err(format!(
             "WGPU_BACKEND={value:?}: unknown backend `{bad}` (use vulkan, metal, dx12, gl, webgpu or noop, comma-separated)"
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn instance_lists_suit_mesa_22_and_before_only() {
+        if std::env::var_os("STRAHL_INSTANCE_LISTS").is_some() {
+            return; // decided by the variable, not the driver
+        }
+        use super::instance_lists_suit as suit;
+        assert!(suit("Mesa 22.3.6 (LLVM 15.0.6)"));
+        assert!(suit("Mesa 21.2.6"));
+        assert!(!suit("Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"));
+        assert!(!suit("Mesa 23.1.0"));
+        assert!(!suit("560.35.03"));
+        assert!(!suit(""));
     }
 }

@@ -159,6 +159,7 @@ fn flat_walk_matches_brute_force() {
     assert_eq!(buffers.instances, 0, "the instances are baked");
     let frame = strahl::frame::frame(&scene, &buffers, 64, 64, 0, &scene.sampling);
     assert!(frame.features.flat && frame.features.packed_nodes);
+    assert!(!frame.features.flat_instances);
     let view = SceneView::new(&buffers, &frame, Traversal::Bvh);
     check_walk_against_brute_force(&buffers, &frame, 4000, |o, d, t, shadow| {
         strahl::cpu::bvh::traverse_flat(&view, o, d, t, shadow)
@@ -185,6 +186,7 @@ fn flat_walk_of_instances_matches_brute_force() {
         frame.params.flat_meshes, 3,
         "the world mesh and two instances"
     );
+    assert!(frame.features.flat_instances);
     let view = SceneView::new(&buffers, &frame, Traversal::Bvh);
     check_walk_against_brute_force(&buffers, &frame, 4000, |o, d, t, shadow| {
         strahl::cpu::bvh::traverse_flat(&view, o, d, t, shadow)

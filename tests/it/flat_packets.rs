@@ -289,23 +289,31 @@ fn torus_instances(n: usize) -> String {
 }
 
 /// Mesh instances that are not baked (10 of the torus: more than 4x the stored
-/// triangles) in a flat scene: the row walks each instance's packed BVH in its space,
-/// at depth 0 and with the ray tree.
+/// triangles) in a flat scene: with the instance lists (on whatever the driver) the row
+/// walks each instance's packed BVH in its space, at depth 0 and with the ray tree;
+/// without them each lane walks the top level.
 #[test]
 fn instances_that_stay_instances_take_the_packets_and_match() {
-    let Some((gpu, lanes)) = contexts() else {
+    let Some((_, lanes)) = contexts() else {
         return;
     };
+    let lists = GpuContext::new().unwrap().with_instance_lists(true);
+    let no_lists = GpuContext::new().unwrap().with_instance_lists(false);
     for depth in [0, 3] {
         let scene = scene(depth, &torus_instances(10));
         let buffers = SceneBuffers::build(&scene, &AccelOptions::default()).unwrap();
         assert_eq!(buffers.instances, 10, "the instances are not baked");
-        assert_eq!(packets_and_flat(gpu, &scene), (true, true), "depth {depth}");
-        compare(&format!("kept-instances-{depth}"), &scene, gpu, &lanes);
+        assert_eq!(
+            packets_and_flat(&lists, &scene),
+            (true, true),
+            "depth {depth}"
+        );
+        assert_eq!(packets_and_flat(&no_lists, &scene), (false, true));
+        compare(&format!("kept-instances-{depth}"), &scene, &lists, &lanes);
     }
     // More objects than the flat table holds: the top-level walk.
     let scene = scene(0, &torus_instances(strahl::frame::FLAT_OBJECTS));
-    assert_eq!(packets_and_flat(gpu, &scene), (false, false));
+    assert_eq!(packets_and_flat(&lists, &scene), (false, false));
 }
 
 /// Analytic objects only (no world mesh): the packet walk has no BVH to walk.
