@@ -22,7 +22,9 @@
 //! is [`cli`]. Everything else is internal; the `internals` feature exposes it, unstable,
 //! for strahl's own tests and benchmarks.
 
-#![forbid(unsafe_code)]
+// One `unsafe` call, explained where it is: `wgpu::Device::create_pipeline_cache`
+// (src/gpu/disk_cache.rs), which wgpu 30 marks unsafe for the cache data it trusts.
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 // Without `internals`, items that only strahl's tests and benchmarks reach are dead to
 // rustc (and their re-exports unused); with it (every test build, where clippy runs)

@@ -1,6 +1,7 @@
 //! The GPU path on wgpu: the device, and one module per compute stage (same names as
 //! the WGSL files and the CPU twins).
 
+pub mod disk_cache;
 pub mod pipeline;
 pub mod reconstruct;
 pub mod renderer;
@@ -30,6 +31,8 @@ pub struct GpuContext {
     /// Whether flat scenes with mesh instances take the row packets (see
     /// [`GpuContext::instance_lists`]).
     instance_lists: bool,
+    /// The pipeline cache kept on disk, where the device has one.
+    disk_cache: Option<disk_cache::DiskCache>,
 }
 
 /// Compiled pipelines by the features and buffer split they were specialised to.
@@ -177,14 +180,17 @@ impl GpuContext {
         let packets = !subgroups.is_empty()
             && packets_fit(info.subgroup_min_size, info.subgroup_max_size)
             && std::env::var("STRAHL_PACKETS").map_or(true, |v| v.trim() != "0");
+        let cache_feature = adapter.features() & wgpu::Features::PIPELINE_CACHE;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("strahl"),
-            required_features: subgroups,
+            required_features: subgroups | cache_feature,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
         let instance_lists = instance_lists_suit(&info.driver_info);
+        let disk_cache = disk_cache::directory()
+            .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
         Ok(Self {
             adapter,
             device,
@@ -194,6 +200,7 @@ impl GpuContext {
             shader_dir,
             packets,
             instance_lists,
+            disk_cache,
         })
     }
 
@@ -216,6 +223,20 @@ impl GpuContext {
     /// ([`instance_lists_suit`]); elsewhere each lane walks their top level alone.
     pub fn instance_lists(&self) -> bool {
         self.instance_lists
+    }
+
+    /// The pipeline cache kept on disk, where there is one (see `disk_cache`).
+    pub fn disk_cache(&self) -> Option<&disk_cache::DiskCache> {
+        self.disk_cache.as_ref()
+    }
+
+    /// This context with its pipeline cache kept in `dir` (`None`: no cache on disk)
+    /// instead of where `STRAHL_PIPELINE_CACHE` says.
+    pub fn with_pipeline_cache_in(mut self, dir: Option<&std::path::Path>) -> Self {
+        self.disk_cache =
+            dir.and_then(|d| disk_cache::DiskCache::open(&self.adapter, &self.device, d));
+        self.pipelines = Default::default();
+        self
     }
 
     /// This context with the instance lists on or off, whatever the driver.
@@ -259,12 +280,17 @@ impl GpuContext {
         let constants = features.walked_flat(packets).constants();
         let dir = self.shader_dir();
         let quads = self.quads_for(features);
+        let device = (&self.device, self.disk_cache.as_ref().map(|c| c.cache()));
         let compiled = std::sync::Arc::new(Pipelines {
-            trace: trace::pipeline(&self.device, &constants, split, (packets, quads), dir)
+            trace: trace::pipeline(device, &constants, split, (packets, quads), dir)
                 .map_err(Error::Gpu)?,
-            reconstruct: reconstruct::pipeline(&self.device, &constants, dir)
-                .map_err(Error::Gpu)?,
+            reconstruct: reconstruct::pipeline(device, &constants, dir).map_err(Error::Gpu)?,
         });
+        if let Some(c) = &self.disk_cache {
+            if let Err(e) = c.save() {
+                log::warn!("{}: the pipeline cache was not saved: {e}", c.path().display());
+            }
+        }
         cache.insert((*features, *split), compiled.clone());
         Ok(compiled)
     }

@@ -87,10 +87,10 @@ pub struct StagePipeline {
 
 impl StagePipeline {
     /// Compile a stage's source at its entry point `entry` with pipeline-overridable
-    /// constants. naga parses the source once: its module gives the bind group layout
-    /// ([`bindings_of`]) and goes to wgpu as it is.
+    /// constants, through `cache` where there is one. naga parses the source once: its
+    /// module gives the bind group layout ([`bindings_of`]) and goes to wgpu as it is.
     pub fn new(
-        device: &wgpu::Device,
+        (device, cache): (&wgpu::Device, Option<&wgpu::PipelineCache>),
         stage: super::shaders::Stage,
         source: String,
         entry: &str,
@@ -121,7 +121,7 @@ impl StagePipeline {
                 constants,
                 ..Default::default()
             },
-            cache: None,
+            cache,
         });
         Ok(Self {
             layout,

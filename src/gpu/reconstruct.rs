@@ -7,7 +7,7 @@ use super::shaders::{RECONSTRUCT_STAGE, ShaderDir};
 /// The reconstruction stage's pipeline, from the shaders in `dir` when given; its
 /// bindings come from `shaders/reconstruct.wgsl`.
 pub fn pipeline(
-    device: &wgpu::Device,
+    device: (&wgpu::Device, Option<&wgpu::PipelineCache>),
     constants: &[(&str, f64)],
     dir: Option<&ShaderDir>,
 ) -> Result<StagePipeline, String> {

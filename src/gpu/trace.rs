@@ -19,7 +19,7 @@ pub fn entry_point(packets: bool, quads: bool) -> &'static str {
 /// `dir` when given. Its bindings come from the source (`shaders/trace.wgsl` and the
 /// declarations `split` generates).
 pub fn pipeline(
-    device: &wgpu::Device,
+    device: (&wgpu::Device, Option<&wgpu::PipelineCache>),
     constants: &[(&str, f64)],
     split: &SplitLayout,
     (packets, quads): (bool, bool),

@@ -24,6 +24,7 @@ mod materials;
 mod models;
 mod models_cli;
 mod packets;
+mod pipeline_cache;
 mod production;
 mod robust_cli;
 mod sampling;
