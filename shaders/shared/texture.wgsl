@@ -100,22 +100,34 @@ fn mip_level(info: TextureInfo, level: u32) -> TextureInfo {
 // mip levels.
 fn sample_filtered(index: u32, uv: vec2<f32>, lod: f32, material_flags: u32) -> vec4<f32> {
     let info = textures[index];
-    if (material_flags & MATERIAL_BILINEAR) != 0u || info.levels <= 1u {
-        return bilinear(info, uv);
+    // The level to read and the weight of the one after it (0: that level alone).
+    var level = info;
+    var f = 0.0;
+    if (material_flags & MATERIAL_BILINEAR) == 0u && info.levels > 1u {
+        // Level 0 has one texel per 1/sqrt(width * height) units.
+        let lambda = lod + 0.5 * log2(f32(info.width) * f32(info.height));
+        let last = info.levels - 1u;
+        if lambda >= f32(last) {
+            level = mip_level(info, last);
+        } else if lambda > 0.0 {
+            let k = u32(lambda);
+            level = mip_level(info, k);
+            f = lambda - f32(k);
+        }
     }
-    // Level 0 has one texel per 1/sqrt(width * height) units.
-    let lambda = lod + 0.5 * log2(f32(info.width) * f32(info.height));
-    if !(lambda > 0.0) {
-        return bilinear(info, uv);
+    // One bilinear lookup per level read, in a loop whose trip count the compiler cannot
+    // see (`opaque`), so that the stage holds one copy of the lookup (addresses, four
+    // loads, sRGB decodes) per call instead of four: on Mesa 25 the copies took seconds
+    // of llvmpipe's compile, and on Mesa 22.3, whose `if` runs both sides under masks,
+    // every lookup ran all four (docs/performance.md).
+    var c = vec4<f32>(0.0);
+    var w = 1.0 - f;
+    for (var j = 0u; j < opaque(select(1u, 2u, f > 0.0)); j++) {
+        c += w * bilinear(level, uv);
+        level = mip_level(level, 1u);
+        w = f;
     }
-    let last = info.levels - 1u;
-    if lambda >= f32(last) {
-        return bilinear(mip_level(info, last), uv);
-    }
-    let k = u32(lambda);
-    let lo = mip_level(info, k);
-    let hi = mip_level(lo, 1u);
-    return mix(bilinear(lo, uv), bilinear(hi, uv), lambda - f32(k));
+    return c;
 }
 
 // A material's transform of texture coordinates: offset + R * (scale * uv), R the

@@ -22,3 +22,9 @@ fn load_uniforms() {
     params = params_uniform[k];
     tile = tile_uniform[k];
 }
+
+// `n`, in a form the compiler cannot see through (`tile.zero` is 0 at run time): a loop
+// up to it is not unrolled, so that its body is compiled once (see `bilinear`).
+fn opaque(n: u32) -> u32 {
+    return n + tile.zero;
+}

@@ -135,22 +135,25 @@ pub fn sample_filtered(
     material_flags: u32,
 ) -> Vec4 {
     let info = &scene.textures[index as usize];
-    if material_flags & MATERIAL_BILINEAR != 0 || info.levels <= 1 {
-        return bilinear(scene, info, uv);
+    // The level to read and the weight of the one after it (0: that level alone).
+    let (mut level, mut f) = (*info, 0.0);
+    if material_flags & MATERIAL_BILINEAR == 0 && info.levels > 1 {
+        // Level 0 has one texel per 1/sqrt(width * height) units.
+        let lambda = lod + 0.5 * (info.width as f32 * info.height as f32).log2();
+        let last = info.levels - 1;
+        if lambda >= last as f32 {
+            level = mip_level(info, last);
+        } else if lambda > 0.0 {
+            let k = lambda as u32;
+            level = mip_level(info, k);
+            f = lambda - k as f32;
+        }
     }
-    // Level 0 has one texel per 1/sqrt(width * height) units.
-    let lambda = lod + 0.5 * (info.width as f32 * info.height as f32).log2();
-    if lambda.is_nan() || lambda <= 0.0 {
-        return bilinear(scene, info, uv);
+    let mut c = bilinear(scene, &level, uv) * (1.0 - f);
+    if f > 0.0 {
+        c += f * bilinear(scene, &mip_level(&level, 1), uv);
     }
-    let last = info.levels - 1;
-    if lambda >= last as f32 {
-        return bilinear(scene, &mip_level(info, last), uv);
-    }
-    let k = lambda as u32;
-    let lo = mip_level(info, k);
-    let hi = mip_level(&lo, 1);
-    bilinear(scene, &lo, uv).lerp(bilinear(scene, &hi, uv), lambda - k as f32)
+    c
 }
 
 /// A material's transform of texture coordinates: offset + R (scale ⊗ uv), R the
