@@ -3,6 +3,7 @@
 //! src/cpu/bvh.rs), its analytic objects first and its meshes (the world mesh and any
 //! instances) after them, each mesh with its BVH in the packed layout.
 
+use super::SceneBuffers;
 use crate::types::{OBJECT_MESH, Object, PACKED_LEAF, PACKED_NONE, PackedNode};
 
 /// The most analytic objects a flat scene may have: each ray tests every one of them.
@@ -64,6 +65,65 @@ pub fn table(objects: &[Object], packed_roots: &[u32]) -> Option<(Vec<Object>, u
         }
     }
     Some((table, analytic))
+}
+
+/// The packed BVHs of a scene's meshes and its flat table.
+pub struct PackedMeshes {
+    /// Every packed BVH, the world mesh's first.
+    pub nodes: Vec<PackedNode>,
+    /// The world mesh's packed root (0 where there is one).
+    pub world_root: u32,
+    /// The flat table ([`table`]), empty where the scene is not flat.
+    pub table: Vec<Object>,
+    /// Analytic entries at the start of the table.
+    pub analytic: u32,
+}
+
+/// Pack the meshes of `buffers` (its nodes and objects placed): the world mesh's BVH
+/// (`world`, of the BVHs whose nodes are `ranges`) when its coordinates fit half floats,
+/// and in a scene with instances that fits the flat table every instanced mesh's too
+/// (`object_blas`: each object's BVH); then the flat table.
+pub fn pack_meshes(
+    buffers: &SceneBuffers,
+    ranges: &[std::ops::Range<usize>],
+    world: Option<usize>,
+    object_blas: &[Option<usize>],
+) -> PackedMeshes {
+    let pack = |b: usize| {
+        let range = ranges[b].clone();
+        let bounds = crate::bvh::node_box(&buffers.nodes[range.start]);
+        let extent = bounds.min.abs().max(bounds.max.abs()).max_element();
+        (extent <= 60000.0)
+            .then(|| crate::bvh::packed::pack(&buffers.nodes, range))
+            .flatten()
+    };
+    let mut root_of = vec![PACKED_NONE; ranges.len()];
+    let mut nodes = Vec::new();
+    let mut world_root = 0;
+    if let Some(packed) = world.and_then(pack) {
+        world_root = append_packed(&mut nodes, packed);
+        root_of[world.expect("packed")] = world_root;
+    }
+    if buffers.instances > 0 && fits(&buffers.objects) {
+        for &b in object_blas.iter().flatten() {
+            if root_of[b] == PACKED_NONE {
+                if let Some(packed) = pack(b) {
+                    root_of[b] = append_packed(&mut nodes, packed);
+                }
+            }
+        }
+    }
+    let roots: Vec<u32> = object_blas
+        .iter()
+        .map(|b| b.map_or(PACKED_NONE, |b| root_of[b]))
+        .collect();
+    let (table, analytic) = table(&buffers.objects, &roots).unwrap_or_default();
+    PackedMeshes {
+        nodes,
+        world_root,
+        table,
+        analytic,
+    }
 }
 
 #[cfg(test)]

@@ -253,49 +253,21 @@ impl SceneBuffers {
         }
         out.unbounded_count = out.objects.len() as u32 - out.unbounded_first;
 
-        // The world mesh's BVH, packed for the GPU when its coordinates fit half floats;
-        // in a scene that fits the flat table, every instanced mesh's too.
-        let pack = |b: usize| {
-            let root = blas_root[b];
-            let bounds = bvh::node_box(&out.nodes[root as usize]);
-            let extent = bounds.min.abs().max(bounds.max.abs()).max_element();
-            let range = root as usize..root as usize + blases[b].bvh.nodes.len();
-            (extent <= 60000.0)
-                .then(|| bvh::packed::pack(&out.nodes, range))
-                .flatten()
-        };
-        let mut packed_root_of: Vec<u32> = vec![PACKED_NONE; blases.len()];
-        let mut packed_nodes = Vec::new();
-        if let Some(b) = world_blas {
-            if let Some(packed) = pack(b) {
-                packed_root_of[b] = flat::append_packed(&mut packed_nodes, packed);
-                out.packed_root = packed_root_of[b];
-            }
-        }
+        // The meshes' BVHs packed for the GPU, and the flat table.
+        let ranges: Vec<std::ops::Range<usize>> = blases
+            .iter()
+            .zip(&blas_root)
+            .map(|(b, &root)| root as usize..root as usize + b.bvh.nodes.len())
+            .collect();
         let object_blas: Vec<Option<usize>> = tlas
             .indices
             .iter()
             .map(|&k| object_blas[bounded[k as usize]])
             .chain(unbounded.iter().map(|&i| object_blas[i]))
             .collect();
-        if out.instances > 0 && flat::fits(&out.objects) {
-            for b in object_blas.iter().flatten() {
-                if packed_root_of[*b] == PACKED_NONE {
-                    if let Some(packed) = pack(*b) {
-                        packed_root_of[*b] = flat::append_packed(&mut packed_nodes, packed);
-                    }
-                }
-            }
-        }
-        let packed_roots: Vec<u32> = object_blas
-            .iter()
-            .map(|b| b.map_or(PACKED_NONE, |b| packed_root_of[b]))
-            .collect();
-        if let Some((table, analytic)) = flat::table(&out.objects, &packed_roots) {
-            out.flat_objects = table;
-            out.flat_analytic = analytic;
-        }
-        out.packed_nodes = packed_nodes;
+        let packed = flat::pack_meshes(&out, &ranges, world_blas, &object_blas);
+        (out.packed_nodes, out.packed_root) = (packed.nodes, packed.world_root);
+        (out.flat_objects, out.flat_analytic) = (packed.table, packed.analytic);
 
         out.pack_materials(scene);
         out.lights = scene.lights.iter().map(pack_light).collect();
