@@ -24,11 +24,11 @@ const PACKETS: bool = true;
 // The objects of a flat scene (at most FLAT_OBJECTS; src/buffers/flat.rs): its
 // `params.flat_analytic` analytic objects, each with `root` its index in `objects`, then
 // its `params.flat_meshes` meshes (the world mesh, instances), each with `root` its packed
-// root and `flags` its index in `objects`; a uniform buffer, for the flat walks' loops. The loop index is the same in every lane, and
-// llvmpipe reads a uniform buffer at a lane-invariant offset with one scalar load per
-// word, where a storage buffer costs a loop over the lanes per word (Mesa 22.3's
-// `emit_load_mem`; the two loads per object of the earlier `object_words` view were
-// 15% of room.toml's camera rays).
+// root and `flags` its index in `objects`. A uniform buffer, for the flat walks' loops:
+// the loop index is the same in every lane, and llvmpipe reads a uniform buffer at a
+// lane-invariant offset with one scalar load per word, where a storage buffer costs a
+// loop over the lanes per word (Mesa 22.3's `emit_load_mem`; the two loads per object of
+// the earlier `object_words` view were 15% of room.toml's camera rays).
 const FLAT_OBJECTS: u32 = 33u;
 @group(0) @binding(99) var<uniform> flat_objects: array<Object, FLAT_OBJECTS>;
 
