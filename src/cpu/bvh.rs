@@ -23,7 +23,7 @@ impl Trace {
     /// closest-hit ray keeps it as its nearest hit; a shadow ray multiplies in the
     /// surface's transparency (or is blocked at once when nothing in the scene is
     /// transparent) and returns true once fully blocked. Twin of `cross_surface`.
-    fn cross(&mut self, scene: &SceneView, shadow: bool, material: u32, hit: Hit) -> bool {
+    pub(super) fn cross(&mut self, scene: &SceneView, shadow: bool, material: u32, hit: Hit) -> bool {
         if !shadow {
             self.hit = hit;
             return false;
@@ -37,21 +37,21 @@ impl Trace {
     }
 }
 
-/// Test triangle `k` of `object` along `ray` (object-space origin and direction, and
-/// whether it is a shadow ray); `material` overrides the triangle's own unless it is
+/// Test triangle `k` of `object` along `ray` (set up in object space, and whether it is
+/// a shadow ray); `material` overrides the triangle's own unless it is
 /// `NO_MATERIAL`. Returns true when a shadow ray is fully blocked.
 #[inline(always)]
-fn visit_triangle(
+pub(super) fn visit_triangle(
     scene: &SceneView,
     k: u32,
     object: u32,
     material: u32,
-    ray: (Vec3, Vec3, bool),
+    ray: (&TriangleRay, bool),
     result: &mut Trace,
 ) -> bool {
-    let (o, d, shadow) = ray;
+    let (tr, shadow) = ray;
     let tri = &scene.triangles[k as usize];
-    let r = intersect_triangle(tri, o, d, result.hit.t);
+    let r = tr.intersect(tri, result.hit.t);
     if r.x == T_INF {
         return false;
     }
@@ -135,6 +135,7 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
     let mut o = origin;
     let mut d = dir;
     let mut inv_d = safe_inverse(dir);
+    let mut tri_ray = TriangleRay::new(o, d);
     let root = &nodes[0];
     if box_entry(
         root.aabb_min.into(),
@@ -196,7 +197,7 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
             }
         } else if blas_sp != usize::MAX {
             for k in node.left_first..node.left_first + node.prim_count {
-                let ray = (o, d, shadow);
+                let ray = (&tri_ray, shadow);
                 if visit_triangle(scene, k, instance, instance_material, ray, &mut result) {
                     return result;
                 }
@@ -208,6 +209,7 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
                 o = to_object_point(obj, origin);
                 d = to_object_vector(obj, dir);
                 inv_d = safe_inverse(d);
+                tri_ray = TriangleRay::new(o, d);
                 instance = k;
                 instance_material = obj.material;
                 blas_sp = sp;
@@ -222,6 +224,7 @@ pub fn traverse(scene: &SceneView, origin: Vec3, dir: Vec3, t_max: f32, shadow: 
             o = origin;
             d = dir;
             inv_d = safe_inverse(dir);
+            tri_ray = TriangleRay::new(o, d);
             blas_sp = usize::MAX;
         }
         if sp == 0 {
@@ -255,9 +258,10 @@ pub fn traverse_brute_force(
         }
         let o = to_object_point(obj, origin);
         let d = to_object_vector(obj, dir);
+        let ray = (&TriangleRay::new(o, d), shadow);
         let [first, end] = scene.mesh_ranges[k];
         for t in first..end {
-            if visit_triangle(scene, t, k as u32, obj.material, (o, d, shadow), &mut result) {
+            if visit_triangle(scene, t, k as u32, obj.material, ray, &mut result) {
                 return result;
             }
         }
@@ -315,7 +319,7 @@ fn visit_packed_leaf(
     scene: &SceneView,
     leaf: u32,
     material: u32,
-    ray: (Vec3, Vec3, bool),
+    ray: (&TriangleRay, bool),
     result: &mut Trace,
 ) -> bool {
     let first = leaf & 0x07ff_ffff;
@@ -361,6 +365,7 @@ fn traverse_packed_with(
         transmittance: 1.0,
     };
     let inv_d = safe_inverse(dir);
+    let tri_ray = TriangleRay::new(origin, dir);
     let o = [0, 1, 2].map(|k| glam::Vec4::splat(origin[k]));
     let inv = [0, 1, 2].map(|k| glam::Vec4::splat(inv_d[k]));
     let mut sp = 0usize;
@@ -406,7 +411,7 @@ fn traverse_packed_with(
         if current == PACKED_NONE {
             break;
         }
-        if visit_packed_leaf(scene, current, mesh.1, (origin, dir, shadow), &mut result) {
+        if visit_packed_leaf(scene, current, mesh.1, (&tri_ray, shadow), &mut result) {
             return result;
         }
         if sp == 0 {

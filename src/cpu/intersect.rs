@@ -99,31 +99,84 @@ pub fn ray_axes(v: Vec3, kz: u32, flip: bool) -> Vec3 {
 /// passes between neighbours, and one at a shared vertex hits at least one of them. The
 /// distance is interpolated from the vertices' sheared z, accurate even for slivers.
 pub fn intersect_triangle(tri: &Triangle, o: Vec3, d: Vec3, t_max: f32) -> Vec3 {
-    let kz = dominant_axis(d);
-    let flip = ray_axes(d, kz, false).z < 0.0;
-    let dp = ray_axes(d, kz, flip);
-    let sz = 1.0 / dp.z;
-    let sx = dp.x * sz;
-    let sy = dp.y * sz;
-    let a = ray_axes(Vec3::from(tri.v0) - o, kz, flip);
-    let b = ray_axes(Vec3::from(tri.v1) - o, kz, flip);
-    let c = ray_axes(Vec3::from(tri.v2) - o, kz, flip);
-    let ax = a.x - sx * a.z;
-    let ay = a.y - sy * a.z;
-    let bx = b.x - sx * b.z;
-    let by = b.y - sy * b.z;
-    let cx = c.x - sx * c.z;
-    let cy = c.y - sy * c.z;
-    let u = cx * by - cy * bx;
-    let v = ax * cy - ay * cx;
-    let w = bx * ay - by * ax;
-    let mixed = (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0);
-    let det = u + v + w;
-    let t_scaled = u * (sz * a.z) + v * (sz * b.z) + w * (sz * c.z);
-    let inv_det = 1.0 / det;
-    let t = t_scaled * inv_det;
-    let hit = !mixed && det != 0.0 && t > 0.0 && t < t_max;
-    Vec3::new(if hit { t } else { T_INF }, v * inv_det, w * inv_det)
+    TriangleRay::new(o, d).intersect(tri, t_max)
+}
+
+/// A ray set up for [`intersect_triangle`]'s test once, for all the triangles it meets:
+/// the origin, the permutation of the axes (`ray_axes`) and the shear. The same
+/// operations in the same order as the shader's `intersect_triangle`, so the same bits.
+#[derive(Clone, Copy, Debug)]
+pub struct TriangleRay {
+    /// The ray's origin.
+    pub o: Vec3,
+    /// The axes in the ray's frame: the dominant axis last.
+    pub axes: [usize; 3],
+    /// The shear: x and y per unit z, and 1 / z of the permuted direction.
+    pub sx: f32,
+    /// See `sx`.
+    pub sy: f32,
+    /// See `sx`.
+    pub sz: f32,
+}
+
+impl TriangleRay {
+    /// Set up ray (`o`, `d`).
+    #[inline]
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        let kz = dominant_axis(d);
+        let flip = ray_axes(d, kz, false).z < 0.0;
+        let (kx, ky) = match kz {
+            0 => (1, 2),
+            1 => (2, 0),
+            _ => (0, 1),
+        };
+        let axes = if flip {
+            [ky, kx, kz as usize]
+        } else {
+            [kx, ky, kz as usize]
+        };
+        let dp = Vec3::new(d[axes[0]], d[axes[1]], d[axes[2]]);
+        let sz = 1.0 / dp.z;
+        Self {
+            o,
+            axes,
+            sx: dp.x * sz,
+            sy: dp.y * sz,
+            sz,
+        }
+    }
+
+    /// Vertex `v` relative to the origin, in the ray's frame.
+    #[inline(always)]
+    fn frame(&self, v: [f32; 3]) -> Vec3 {
+        let [i, j, k] = self.axes;
+        Vec3::new(v[i] - self.o[i], v[j] - self.o[j], v[k] - self.o[k])
+    }
+
+    /// [`intersect_triangle`] of this ray.
+    #[inline(always)]
+    pub fn intersect(&self, tri: &Triangle, t_max: f32) -> Vec3 {
+        let (sx, sy, sz) = (self.sx, self.sy, self.sz);
+        let a = self.frame(tri.v0);
+        let b = self.frame(tri.v1);
+        let c = self.frame(tri.v2);
+        let ax = a.x - sx * a.z;
+        let ay = a.y - sy * a.z;
+        let bx = b.x - sx * b.z;
+        let by = b.y - sy * b.z;
+        let cx = c.x - sx * c.z;
+        let cy = c.y - sy * c.z;
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let mixed = (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0);
+        let det = u + v + w;
+        let t_scaled = u * (sz * a.z) + v * (sz * b.z) + w * (sz * c.z);
+        let inv_det = 1.0 / det;
+        let t = t_scaled * inv_det;
+        let hit = !mixed && det != 0.0 && t > 0.0 && t < t_max;
+        Vec3::new(if hit { t } else { T_INF }, v * inv_det, w * inv_det)
+    }
 }
 
 /// The roots of a t² + 2 b t + c = 0 (t0 <= t1), or [`T_INF`] twice.

@@ -2,6 +2,7 @@
 //! written shader-style so that each module reads side by side with its WGSL file.
 
 pub mod bvh;
+pub mod packet;
 pub mod camera;
 pub mod intersect;
 pub mod reconstruct;
@@ -154,6 +155,21 @@ pub fn trace_tile(scene: &SceneView, tile: &Tile) -> (TracedSamples, DispatchCou
         .enumerate()
         .map(|(y, (row, aov_row))| {
             let mut counts = RayCounts::default();
+            if trace::quads(scene) {
+                let [ox, oy] = tile.trace_origin;
+                for x in (0..w as usize).step_by(4) {
+                    let n = (w as usize - x).min(4);
+                    let out = &mut row[x * spp..(x + n) * spp];
+                    let aov_out = if aovs {
+                        &mut aov_row[x * spp..(x + n) * spp]
+                    } else {
+                        &mut [][..]
+                    };
+                    let pixels = (ox + x as u32, oy + y as u32, ox + w);
+                    trace::trace_pixels4(scene, tile, pixels, out, aov_out, &mut counts);
+                }
+                return counts;
+            }
             for x in 0..w as usize {
                 let out = &mut row[x * spp..(x + 1) * spp];
                 let aov_out = if aovs {

@@ -320,6 +320,89 @@ pub fn surface_albedo(scene: &SceneView, s: &Surface, mat: &Material) -> Vec3 {
     Vec3::from(mat.diffuse) * surface_texture(scene, s, mat)
 }
 
+/// A light's shadow ray from a surface, and what the light term needs. Twin of
+/// `LightRay` in `shaders/shared/shade.wgsl`.
+#[derive(Clone, Copy, Debug)]
+pub struct LightRay {
+    /// The shadow ray's origin, off the surface.
+    pub origin: Vec3,
+    /// Its direction: unit t reaches a point light exactly.
+    pub dir: Vec3,
+    /// Its far end.
+    pub t_max: f32,
+    /// Unit direction to the light.
+    pub l: Vec3,
+    /// N·L.
+    pub n_dot_l: f32,
+    /// The light's colour at the surface.
+    pub intensity: Vec3,
+    /// Whether the ray is traced: `live` and the light in front of the surface.
+    pub lit: bool,
+}
+
+/// The shadow ray towards `light` from surface `s` (`origin` off it). Twin of
+/// `light_ray`.
+pub fn light_ray(s: &Surface, origin: Vec3, light: &Light, live: bool) -> LightRay {
+    let mut intensity = Vec3::from(light.color);
+    let mut spot = 1.0;
+    let (l, dir, t_max);
+    if light.kind != LIGHT_DIRECTIONAL {
+        let to_light = Vec3::from(light.position) - s.position;
+        l = to_light.normalize();
+        dir = Vec3::from(light.position) - origin;
+        t_max = 1.0;
+        if light.falloff == FALLOFF_INVERSE_SQUARE {
+            intensity /= to_light.dot(to_light);
+        }
+        if light.kind == LIGHT_SPOT {
+            spot = spot_factor(light, -l);
+            intensity *= spot;
+        }
+    } else {
+        l = -Vec3::from(light.position);
+        dir = l;
+        t_max = T_INF;
+    }
+    let n_dot_l = s.normal.dot(l);
+    LightRay {
+        origin,
+        dir,
+        t_max,
+        l,
+        n_dot_l,
+        intensity,
+        lit: live && n_dot_l > 0.0 && spot > 0.0,
+    }
+}
+
+/// A light's diffuse and specular term at a surface seen along `dir`, through
+/// `transmittance` (`diffuse` is the textured diffuse colour). Twin of `light_term`.
+pub fn light_term(
+    scene: &SceneView,
+    s: &Surface,
+    dir: Vec3,
+    mat: &Material,
+    diffuse: Vec3,
+    r: &LightRay,
+    transmittance: f32,
+) -> Vec3 {
+    let reflected = 2.0 * r.n_dot_l * s.normal - r.l;
+    let r_dot_v = -reflected.dot(dir);
+    let mut specular = Vec3::ZERO;
+    if scene.features.specular && r_dot_v > 0.0 {
+        specular = Vec3::from(mat.specular) * r_dot_v.powf(mat.shininess);
+    }
+    transmittance * r.intensity * (diffuse * r.n_dot_l + specular)
+}
+
+/// The emission and ambient terms of a surface, and its textured diffuse colour. Twin of
+/// `local_colors`.
+pub fn local_colors(scene: &SceneView, s: &Surface, mat: &Material) -> (Vec3, Vec3) {
+    let tex = surface_texture(scene, s, mat);
+    let ambient = Vec3::from(mat.ambient) * tex * Vec3::from(scene.params.ambient);
+    (Vec3::from(mat.emission) + ambient, Vec3::from(mat.diffuse) * tex)
+}
+
 /// The local (Phong) colour at a surface seen along `dir`, with a shadow ray per light.
 pub fn shade_local(
     scene: &SceneView,
@@ -328,51 +411,79 @@ pub fn shade_local(
     mat: &Material,
     counts: &mut RayCounts,
 ) -> Vec3 {
-    let p = scene.params;
-    let tex = surface_texture(scene, s, mat);
-    let ambient = Vec3::from(mat.ambient) * tex;
-    let diffuse = Vec3::from(mat.diffuse) * tex;
-    let mut color = Vec3::from(mat.emission) + ambient * Vec3::from(p.ambient);
+    let (mut color, diffuse) = local_colors(scene, s, mat);
     let origin = offset_origin(s.position, s.geo_normal, s.magnitude);
-    for light in &scene.lights[..p.light_count as usize] {
-        let l;
-        let shadow_dir;
-        let t_max;
-        let mut intensity = Vec3::from(light.color);
-        let mut spot = 1.0;
-        if light.kind != LIGHT_DIRECTIONAL {
-            let to_light = Vec3::from(light.position) - s.position;
-            l = to_light.normalize();
-            shadow_dir = Vec3::from(light.position) - origin;
-            t_max = 1.0;
-            if light.falloff == FALLOFF_INVERSE_SQUARE {
-                intensity /= to_light.dot(to_light);
-            }
-            if light.kind == LIGHT_SPOT {
-                spot = spot_factor(light, -l);
-                intensity *= spot;
-            }
-        } else {
-            l = -Vec3::from(light.position);
-            shadow_dir = l;
-            t_max = T_INF;
-        }
-        let n_dot_l = s.normal.dot(l);
-        if n_dot_l <= 0.0 || spot <= 0.0 {
+    for light in &scene.lights[..scene.params.light_count as usize] {
+        let r = light_ray(s, origin, light, true);
+        if !r.lit {
             continue;
         }
         counts.shadow += 1;
-        let transmittance = scene.trace(origin, shadow_dir, t_max, true).transmittance;
+        let transmittance = scene.trace(r.origin, r.dir, r.t_max, true).transmittance;
         if transmittance == 0.0 {
             continue;
         }
-        let r = 2.0 * n_dot_l * s.normal - l;
-        let r_dot_v = -r.dot(dir);
-        let mut specular = Vec3::ZERO;
-        if scene.features.specular && r_dot_v > 0.0 {
-            specular = Vec3::from(mat.specular) * r_dot_v.powf(mat.shininess);
+        color += light_term(scene, s, dir, mat, diffuse, &r, transmittance);
+    }
+    color
+}
+
+/// A surface seen along `dir`, as [`shade_quad`] takes it.
+#[derive(Clone, Copy, Debug)]
+pub struct Shaded<'a> {
+    /// The surface.
+    pub s: Surface,
+    /// The direction it is seen along.
+    pub dir: Vec3,
+    /// Its material.
+    pub mat: &'a Material,
+}
+
+/// [`shade_local`] for up to four surfaces: each light's shadow rays in one packet walk
+/// ([`super::packet::traverse_packet4`]; the scene is one mesh in world space). Twin of
+/// `shade_quad`; where the shader's lanes carry a stand-in, a surface here is `None`
+/// (and comes back black).
+pub fn shade_quad(scene: &SceneView, p: &[Option<Shaded>; 4], counts: &mut RayCounts) -> [Vec3; 4] {
+    use super::packet::{Rays4, traverse_packet4};
+    let mut color = [Vec3::ZERO; 4];
+    let mut diffuse = [Vec3::ZERO; 4];
+    let mut origin = [Vec3::ZERO; 4];
+    for i in 0..4 {
+        if let Some(q) = &p[i] {
+            (color[i], diffuse[i]) = local_colors(scene, &q.s, q.mat);
+            origin[i] = offset_origin(q.s.position, q.s.geo_normal, q.s.magnitude);
         }
-        color += transmittance * intensity * (diffuse * n_dot_l + specular);
+    }
+    let mesh = (scene.params.packed_root, NO_MATERIAL);
+    for light in &scene.lights[..scene.params.light_count as usize] {
+        let mut rays = Rays4 {
+            origin,
+            dir: [Vec3::Z; 4],
+            t_max: [0.0; 4],
+            live: [false; 4],
+        };
+        let mut r = [None; 4];
+        for i in 0..4 {
+            if let Some(q) = &p[i] {
+                let l = light_ray(&q.s, origin[i], light, true);
+                (rays.dir[i], rays.t_max[i], rays.live[i]) = (l.dir, l.t_max, l.lit);
+                r[i] = Some(l);
+            }
+        }
+        let lit = rays.live.iter().filter(|&&l| l).count();
+        if lit == 0 {
+            continue;
+        }
+        counts.shadow += lit as u64;
+        let t = traverse_packet4(scene, mesh, &rays, true);
+        for i in 0..4 {
+            if let (Some(q), Some(r)) = (&p[i], &r[i]) {
+                if r.lit && t[i].transmittance != 0.0 {
+                    let term = light_term(scene, &q.s, q.dir, q.mat, diffuse[i], r, t[i].transmittance);
+                    color[i] += term;
+                }
+            }
+        }
     }
     color
 }

@@ -5,7 +5,8 @@ use super::camera::{Ray, camera_ray};
 use super::intersect::{NO_HIT, T_INF};
 use super::sampling::sample_offset;
 use super::shade::{
-    RayCounts, Surface, offset_origin, shade_local, surface_albedo, surface_at, surface_cone,
+    RayCounts, Shaded, Surface, offset_origin, shade_local, shade_quad, surface_albedo,
+    surface_at, surface_cone,
 };
 use crate::types::{AovSample, Material, PARAMS_AOVS, Sample, Tile};
 use glam::{Vec2, Vec3};
@@ -205,6 +206,106 @@ pub fn trace_pixel(
         };
         if aovs {
             aov_out[s] = aov;
+        }
+    }
+}
+
+/// Whether this scene's camera rays are traced four at a time ([`trace_quad`]): one mesh
+/// in world space over packed nodes, no ray tree (where the shader takes `main_quads`).
+pub fn quads(scene: &SceneView) -> bool {
+    let f = &scene.features;
+    scene.traversal == super::Traversal::Bvh && !f.ray_tree && !f.two_level && f.packed_nodes
+}
+
+/// [`trace_primary`] for four camera rays (those `live`) in one packet walk, then each
+/// light's four shadow rays in one more ([`shade_quad`]); needs [`quads`]. Twin of
+/// `trace_quad` in `shaders/trace.wgsl`.
+pub fn trace_quad(
+    scene: &SceneView,
+    rays: &[Ray; 4],
+    live: [bool; 4],
+    counts: &mut RayCounts,
+) -> [(Vec3, AovSample); 4] {
+    use super::packet::{Rays4, traverse_packet4};
+    let packet = Rays4 {
+        origin: rays.map(|r| r.origin),
+        dir: rays.map(|r| r.dir),
+        t_max: [T_INF; 4],
+        live,
+    };
+    let mesh = (scene.params.packed_root, crate::types::NO_MATERIAL);
+    let t = traverse_packet4(scene, mesh, &packet, false);
+    let mut found: [Option<(Surface, &Material)>; 4] = [None; 4];
+    let mut shaded: [Option<Shaded>; 4] = [None; 4];
+    let mut local_weight = [0.0; 4];
+    for i in 0..4 {
+        if live[i] && t[i].hit.object != NO_HIT {
+            let s = surface_at(scene, &rays[i], &t[i].hit);
+            let mat = &scene.materials[s.material as usize];
+            found[i] = Some((s, mat));
+            local_weight[i] = 1.0 - mat.reflectivity - mat.transparency;
+            if local_weight[i] > 0.0 {
+                let dir = rays[i].dir;
+                shaded[i] = Some(Shaded { s, dir, mat });
+            }
+        }
+    }
+    let local = shade_quad(scene, &shaded, counts);
+    let mut out = [(Vec3::from(scene.params.background), NO_AOV); 4];
+    for i in 0..4 {
+        if let Some((s, mat)) = &found[i] {
+            if scene.features.aovs {
+                out[i].1 = surface_aov(scene, s, mat, t[i].hit.t);
+            }
+            out[i].0 = if local_weight[i] > 0.0 {
+                local_weight[i] * local[i]
+            } else {
+                Vec3::ZERO
+            };
+        }
+    }
+    out
+}
+
+/// [`trace_pixel`] for four neighbouring pixels of a row, `px..px + 4` (those below
+/// `end`), sample by sample through [`trace_quad`]; `out` and `aov_out` hold the
+/// pixels' samples one pixel after the other.
+pub fn trace_pixels4(
+    scene: &SceneView,
+    tile: &Tile,
+    (px, py, end): (u32, u32, u32),
+    out: &mut [Sample],
+    aov_out: &mut [AovSample],
+    counts: &mut RayCounts,
+) {
+    let spp = tile.sample_count as usize;
+    let aovs = scene.params.flags & PARAMS_AOVS != 0;
+    let live = [0, 1, 2, 3].map(|i| px + i < end);
+    for s in 0..spp {
+        let mut at = [Vec2::ZERO; 4];
+        let mut rays = [Ray {
+            origin: Vec3::ZERO,
+            dir: Vec3::Z,
+        }; 4];
+        for i in 0..4 {
+            let x = (px + i as u32).min(end - 1);
+            let offset = sample_offset(scene, x, py, tile.sample_first + s as u32);
+            at[i] = Vec2::new(x as f32 + offset.x, py as f32 + offset.y);
+            rays[i] = camera_ray(scene, at[i].x, at[i].y);
+        }
+        let traced = trace_quad(scene, &rays, live, counts);
+        for i in (0..4).filter(|&i| live[i]) {
+            let (c, aov) = traced[i];
+            out[i * spp + s] = Sample {
+                x: at[i].x,
+                y: at[i].y,
+                r: c.x,
+                g: c.y,
+                b: c.z,
+            };
+            if aovs {
+                aov_out[i * spp + s] = aov;
+            }
         }
     }
 }

@@ -11,16 +11,16 @@ use strahl::cpu::intersect::{NO_HIT, T_INF};
 use strahl::cpu::{SceneView, Traversal};
 use strahl::scene::Scene;
 
-struct Rng(u32);
+pub(crate) struct Rng(pub(crate) u32);
 impl Rng {
-    fn next(&mut self) -> f32 {
+    pub(crate) fn next(&mut self) -> f32 {
         self.0 = strahl::rng::pcg_hash(self.0);
         strahl::rng::unit_float(self.0)
     }
-    fn vec(&mut self) -> Vec3 {
+    pub(crate) fn vec(&mut self) -> Vec3 {
         Vec3::new(self.next(), self.next(), self.next())
     }
-    fn dir(&mut self) -> Vec3 {
+    pub(crate) fn dir(&mut self) -> Vec3 {
         loop {
             let v = self.vec() * 2.0 - 1.0;
             if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
@@ -31,7 +31,7 @@ impl Rng {
 }
 
 /// An OBJ of `n` random small triangles in [-2, 2]^3.
-fn random_triangles_obj(n: usize, seed: u32) -> String {
+pub(crate) fn random_triangles_obj(n: usize, seed: u32) -> String {
     let mut rng = Rng(seed);
     let mut s = String::new();
     for i in 0..n {

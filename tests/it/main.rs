@@ -13,6 +13,7 @@ mod bvh;
 mod cli;
 mod cli_tools;
 mod closed_form;
+mod cpu_packets;
 mod farm_recipe;
 mod flat_packets;
 mod fuzz;

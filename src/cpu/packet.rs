@@ -1,0 +1,243 @@
+//! Packets of four rays through the packed BVH: the CPU's form of the row packets
+//! (`traverse_packet4` in `shaders/shared/rows.wgsl`). The four rays walk the BVH
+//! together, one node at a time, their slab tests in the four lanes of one SSE vector;
+//! a child is entered when any of the rays that reached the node enters its box before
+//! that ray's nearest hit, and where several do both children, in the order most of
+//! them prefer. Unlike the shader, each child carries the mask of the rays that entered
+//! it, so that a leaf's triangles are tested only against those (a triangle test is
+//! scalar here, where the shader's lanes test theirs side by side anyway). Each ray finds
+//! the hit it finds alone ([`super::bvh::traverse_packed`]).
+
+use super::SceneView;
+use super::bvh::{STACK_SIZE, Trace, visit_triangle};
+use super::intersect::{Hit, PART_SURFACE, TriangleRay, no_hit, safe_inverse};
+use crate::types::{NO_MATERIAL, PACKED_LEAF, PACKED_NONE, Triangle};
+use glam::{Vec3, Vec4};
+
+/// Four rays for [`traverse_packet4`]: a ray that does not exist has `live` false.
+#[derive(Clone, Copy, Debug)]
+pub struct Rays4 {
+    /// Origins.
+    pub origin: [Vec3; 4],
+    /// Directions.
+    pub dir: [Vec3; 4],
+    /// Each ray's far end.
+    pub t_max: [f32; 4],
+    /// Which rays are traced.
+    pub live: [bool; 4],
+}
+
+/// The lanes of `v` that compare true, as bits 0 to 3.
+#[inline(always)]
+fn bits(v: glam::BVec4A) -> u32 {
+    v.bitmask()
+}
+
+/// One coordinate of the four rays, lane by lane.
+#[inline(always)]
+fn lanes(v: &[Vec3; 4], axis: usize) -> Vec4 {
+    Vec4::new(v[0][axis], v[1][axis], v[2][axis], v[3][axis])
+}
+
+/// [`super::bvh::traverse_packed`] for four rays at once, in the space of the mesh whose
+/// packed root and instance material (or `NO_MATERIAL`) are `mesh`.
+pub fn traverse_packet4(
+    scene: &SceneView,
+    mesh: (u32, u32),
+    rays: &Rays4,
+    shadow: bool,
+) -> [Trace; 4] {
+    let mut result = rays.t_max.map(|t| Trace {
+        hit: no_hit(t),
+        transmittance: 1.0,
+    });
+    let inv_d = rays.dir.map(safe_inverse);
+    let tri_rays: [TriangleRay; 4] =
+        std::array::from_fn(|i| TriangleRay::new(rays.origin[i], rays.dir[i]));
+    let o = [0, 1, 2].map(|k| lanes(&rays.origin, k));
+    let inv = [0, 1, 2].map(|k| lanes(&inv_d, k));
+    let shared = SharedFrame::new(&tri_rays, rays.live);
+    let mut t = Vec4::from_array(rays.t_max);
+    let mut alive = rays.live.iter().enumerate().fold(0u32, |m, (i, &l)| m | (l as u32) << i);
+    // Shadow rays take the farther child first (`enter_left_first`): their votes flip.
+    let flip = if shadow { 0xf } else { 0 };
+    let nodes = scene.decoded_nodes();
+    let mut stack = [(0u32, 0u32); STACK_SIZE];
+    let mut sp = 0usize;
+    let mut current = mesh.0;
+    let mut mask = alive;
+    'walk: loop {
+        while current & PACKED_LEAF == 0 {
+            let n = &nodes[current as usize];
+            let mut near = [Vec4::ZERO; 2];
+            let mut far = [t; 2];
+            for axis in 0..3 {
+                let s = n.slabs[axis];
+                for (c, (lo, hi)) in [(s.x, s.z), (s.y, s.w)].into_iter().enumerate() {
+                    let a = (Vec4::splat(lo) - o[axis]) * inv[axis];
+                    let b = (Vec4::splat(hi) - o[axis]) * inv[axis];
+                    near[c] = near[c].max(a.min(b));
+                    far[c] = far[c].min(a.max(b));
+                }
+            }
+            let children = n.children;
+            let hit = [0, 1].map(|c| {
+                let m = bits(near[c].cmple(far[c])) & mask;
+                if children[c] == PACKED_NONE { 0 } else { m }
+            });
+            if hit[0] != 0 && hit[1] != 0 {
+                let both = hit[0] & hit[1];
+                let left = (bits(near[0].cmple(near[1])) ^ flip) & both;
+                let left_first = 2 * left.count_ones() >= both.count_ones();
+                let (first, second) = if left_first { (0, 1) } else { (1, 0) };
+                stack[sp] = (children[second], hit[second]);
+                sp += 1;
+                current = children[first];
+                mask = hit[first];
+            } else if hit[0] != 0 || hit[1] != 0 {
+                let c = if hit[0] != 0 { 0 } else { 1 };
+                current = children[c];
+                mask = hit[c];
+            } else if !pop(&stack, &mut sp, alive, &mut current, &mut mask) {
+                break 'walk;
+            }
+        }
+        if current == PACKED_NONE {
+            break;
+        }
+        let first = current & 0x07ff_ffff;
+        let count = (current >> 27) & 15;
+        for k in first..first + count {
+            let m = mask & alive;
+            if m.count_ones() > 1 && let Some(shared) = &shared {
+                // The rays' tests side by side.
+                let tri = &scene.triangles[k as usize];
+                let (mut hits, h) = shared.intersect(tri, t);
+                hits &= m;
+                while hits != 0 {
+                    let i = hits.trailing_zeros() as usize;
+                    hits &= hits - 1;
+                    let material = if mesh.1 != NO_MATERIAL { mesh.1 } else { tri.material };
+                    let hit = Hit {
+                        t: h[0][i],
+                        u: h[1][i],
+                        v: h[2][i],
+                        object: 0,
+                        prim: k,
+                        part: PART_SURFACE,
+                    };
+                    if result[i].cross(scene, shadow, material, hit) {
+                        alive &= !(1 << i);
+                    }
+                    t[i] = result[i].hit.t;
+                }
+                continue;
+            }
+            let mut m = m;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                if visit_triangle(scene, k, 0, mesh.1, (&tri_rays[i], shadow), &mut result[i]) {
+                    alive &= !(1 << i);
+                }
+                t[i] = result[i].hit.t;
+            }
+        }
+        if alive == 0 || !pop(&stack, &mut sp, alive, &mut current, &mut mask) {
+            break;
+        }
+    }
+    result
+}
+
+/// Take the next postponed child that a live ray entered; false once there is none.
+#[inline(always)]
+fn pop(
+    stack: &[(u32, u32)],
+    sp: &mut usize,
+    alive: u32,
+    current: &mut u32,
+    mask: &mut u32,
+) -> bool {
+    while *sp > 0 {
+        *sp -= 1;
+        let (node, m) = stack[*sp];
+        if m & alive != 0 {
+            *current = node;
+            *mask = m & alive;
+            return true;
+        }
+    }
+    false
+}
+
+/// Four rays' set-up for the watertight test ([`TriangleRay`]) where all of them share
+/// one frame (dominant axis and winding), as the rays of a packet mostly do: their tests
+/// then run side by side, lane by lane the same operations as
+/// [`TriangleRay::intersect`], so the same bits.
+struct SharedFrame {
+    axes: [usize; 3],
+    /// The origins' coordinates in the frame.
+    o: [Vec4; 3],
+    sx: Vec4,
+    sy: Vec4,
+    sz: Vec4,
+}
+
+impl SharedFrame {
+    /// The shared frame of the `live` rays, if they share one (rays not live take the
+    /// first live ray's set-up).
+    fn new(rays: &[TriangleRay; 4], live: [bool; 4]) -> Option<Self> {
+        let first = live.iter().position(|&l| l)?;
+        let axes = rays[first].axes;
+        if (0..4).any(|i| live[i] && rays[i].axes != axes) {
+            return None;
+        }
+        let r: [TriangleRay; 4] = std::array::from_fn(|i| rays[if live[i] { i } else { first }]);
+        let o = axes.map(|a| Vec4::new(r[0].o[a], r[1].o[a], r[2].o[a], r[3].o[a]));
+        Some(Self {
+            axes,
+            o,
+            sx: Vec4::new(r[0].sx, r[1].sx, r[2].sx, r[3].sx),
+            sy: Vec4::new(r[0].sy, r[1].sy, r[2].sy, r[3].sy),
+            sz: Vec4::new(r[0].sz, r[1].sz, r[2].sz, r[3].sz),
+        })
+    }
+
+    /// Vertex `v` relative to the four origins, in the frame: x, y, z.
+    #[inline(always)]
+    fn frame(&self, v: [f32; 3]) -> [Vec4; 3] {
+        let [i, j, k] = self.axes;
+        [
+            Vec4::splat(v[i]) - self.o[0],
+            Vec4::splat(v[j]) - self.o[1],
+            Vec4::splat(v[k]) - self.o[2],
+        ]
+    }
+
+    /// The four rays' tests of `tri`, each up to its `t_max`: the lanes that hit (bits 0
+    /// to 3), and t and the barycentrics b1, b2 per lane.
+    #[inline(always)]
+    fn intersect(&self, tri: &Triangle, t_max: Vec4) -> (u32, [Vec4; 3]) {
+        let (sx, sy, sz) = (self.sx, self.sy, self.sz);
+        let [a, b, c] = [tri.v0, tri.v1, tri.v2].map(|v| self.frame(v));
+        let ax = a[0] - sx * a[2];
+        let ay = a[1] - sy * a[2];
+        let bx = b[0] - sx * b[2];
+        let by = b[1] - sy * b[2];
+        let cx = c[0] - sx * c[2];
+        let cy = c[1] - sy * c[2];
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let zero = Vec4::ZERO;
+        let negative = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
+        let positive = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
+        let det = u + v + w;
+        let t_scaled = u * (sz * a[2]) + v * (sz * b[2]) + w * (sz * c[2]);
+        let inv_det = Vec4::ONE / det;
+        let t = t_scaled * inv_det;
+        let hit = !(negative & positive) & det.cmpne(zero) & t.cmpgt(zero) & t.cmplt(t_max);
+        (bits(hit), [t, v * inv_det, w * inv_det])
+    }
+}
