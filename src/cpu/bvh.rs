@@ -72,7 +72,7 @@ pub(super) fn visit_triangle(
 }
 
 /// Test an analytic object; returns true when a shadow ray is fully blocked.
-fn visit_analytic(
+pub(super) fn visit_analytic(
     scene: &SceneView,
     index: u32,
     origin: Vec3,

@@ -440,11 +440,11 @@ pub struct Shaded<'a> {
 }
 
 /// [`shade_local`] for up to four surfaces: each light's shadow rays in one packet walk
-/// ([`super::packet::traverse_packet4`]; the scene is one mesh in world space). Twin of
+/// ([`super::packet::trace4`]). Twin of
 /// `shade_quad`; where the shader's lanes carry a stand-in, a surface here is `None`
 /// (and comes back black).
 pub fn shade_quad(scene: &SceneView, p: &[Option<Shaded>; 4], counts: &mut RayCounts) -> [Vec3; 4] {
-    use super::packet::{Rays4, traverse_packet4};
+    use super::packet::{Rays4, trace4};
     let mut color = [Vec3::ZERO; 4];
     let mut diffuse = [Vec3::ZERO; 4];
     let mut origin = [Vec3::ZERO; 4];
@@ -454,7 +454,6 @@ pub fn shade_quad(scene: &SceneView, p: &[Option<Shaded>; 4], counts: &mut RayCo
             origin[i] = offset_origin(q.s.position, q.s.geo_normal, q.s.magnitude);
         }
     }
-    let mesh = (scene.params.packed_root, NO_MATERIAL);
     for light in &scene.lights[..scene.params.light_count as usize] {
         let mut rays = Rays4 {
             origin,
@@ -475,7 +474,7 @@ pub fn shade_quad(scene: &SceneView, p: &[Option<Shaded>; 4], counts: &mut RayCo
             continue;
         }
         counts.shadow += lit as u64;
-        let t = traverse_packet4(scene, mesh, &rays, true);
+        let t = trace4(scene, &rays, true);
         for i in 0..4 {
             if let (Some(q), Some(r)) = (&p[i], &r[i]) {
                 if r.lit && t[i].transmittance != 0.0 {

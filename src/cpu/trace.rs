@@ -53,6 +53,68 @@ pub fn reflect_dir(dir: Vec3, n: Vec3) -> Vec3 {
     dir - 2.0 * dir.dot(n) * n
 }
 
+/// A ray tree's stack of rays still to be traced.
+struct Children<'a> {
+    tasks: &'a mut [RayTask; TASK_STACK_SIZE],
+    count: &'a mut usize,
+}
+
+/// The children of ray `task` (direction `dir`) that hit surface `s` of material `mat` at
+/// distance `t`: the refracted ray, then the reflected one, pushed on the stack; none at
+/// max_depth. Twin of `push_children` in `shaders/trace.wgsl`.
+fn push_children(
+    scene: &SceneView,
+    task: &RayTask,
+    (dir, t): (Vec3, f32),
+    (s, mat): (&Surface, &Material),
+    stack: Children,
+    counts: &mut RayCounts,
+) {
+    if task.depth >= scene.params.max_depth {
+        return;
+    }
+    let mut reflect_weight = mat.reflectivity;
+    if mat.transparency > 0.0 {
+        let eta = if s.front { 1.0 / mat.ior } else { mat.ior };
+        let refracted = refract_dir(dir, s.normal, eta);
+        if refracted == Vec3::ZERO {
+            reflect_weight += mat.transparency;
+        } else {
+            stack.tasks[*stack.count] = RayTask {
+                origin: offset_origin(s.position, -s.geo_normal, s.magnitude),
+                depth: task.depth + 1,
+                dir: refracted.normalize(),
+                weight: task.weight * mat.transparency,
+                cone: secondary_cone(task.cone, t, s, false),
+            };
+            *stack.count += 1;
+            counts.secondary += 1;
+        }
+    }
+    if reflect_weight > 0.0 {
+        stack.tasks[*stack.count] = RayTask {
+            origin: offset_origin(s.position, s.geo_normal, s.magnitude),
+            depth: task.depth + 1,
+            dir: reflect_dir(dir, s.normal),
+            weight: task.weight * reflect_weight,
+            cone: secondary_cone(task.cone, t, s, true),
+        };
+        *stack.count += 1;
+        counts.secondary += 1;
+    }
+}
+
+/// The first ray of a camera ray's tree.
+fn camera_task(scene: &SceneView, primary: &Ray) -> RayTask {
+    RayTask {
+        origin: primary.origin,
+        depth: 0,
+        dir: primary.dir,
+        weight: Vec3::ONE,
+        cone: Vec2::new(0.0, scene.params.pixel_spread),
+    }
+}
+
 /// The radiance along a camera ray, walking the ray tree to depth max_depth, and what
 /// the camera ray hit first.
 pub fn trace_radiance(
@@ -65,13 +127,7 @@ pub fn trace_radiance(
         return trace_primary(scene, primary, counts);
     }
     let mut tasks = [RayTask::default(); TASK_STACK_SIZE];
-    tasks[0] = RayTask {
-        origin: primary.origin,
-        depth: 0,
-        dir: primary.dir,
-        weight: Vec3::ONE,
-        cone: Vec2::new(0.0, p.pixel_spread),
-    };
+    tasks[0] = camera_task(scene, &primary);
     let mut count = 1;
     let mut color = Vec3::ZERO;
     let mut primary_aov = NO_AOV;
@@ -96,38 +152,8 @@ pub fn trace_radiance(
         if local_weight > 0.0 {
             color += task.weight * local_weight * shade_local(scene, &s, ray.dir, mat, counts);
         }
-        if task.depth >= p.max_depth {
-            continue;
-        }
-        let mut reflect_weight = mat.reflectivity;
-        if mat.transparency > 0.0 {
-            let eta = if s.front { 1.0 / mat.ior } else { mat.ior };
-            let refracted = refract_dir(ray.dir, s.normal, eta);
-            if refracted == Vec3::ZERO {
-                reflect_weight += mat.transparency;
-            } else {
-                tasks[count] = RayTask {
-                    origin: offset_origin(s.position, -s.geo_normal, s.magnitude),
-                    depth: task.depth + 1,
-                    dir: refracted.normalize(),
-                    weight: task.weight * mat.transparency,
-                    cone: secondary_cone(task.cone, hit.t, &s, false),
-                };
-                count += 1;
-                counts.secondary += 1;
-            }
-        }
-        if reflect_weight > 0.0 {
-            tasks[count] = RayTask {
-                origin: offset_origin(s.position, s.geo_normal, s.magnitude),
-                depth: task.depth + 1,
-                dir: reflect_dir(ray.dir, s.normal),
-                weight: task.weight * reflect_weight,
-                cone: secondary_cone(task.cone, hit.t, &s, true),
-            };
-            count += 1;
-            counts.secondary += 1;
-        }
+        let children = Children { tasks: &mut tasks, count: &mut count };
+        push_children(scene, &task, (ray.dir, hit.t), (&s, mat), children, counts);
     }
     (color, primary_aov)
 }
@@ -210,15 +236,14 @@ pub fn trace_pixel(
     }
 }
 
-/// Whether this scene's camera rays are traced four at a time ([`trace_quad`]): one mesh
-/// in world space over packed nodes, no ray tree (where the shader takes `main_quads`).
+/// Whether this scene's camera rays are traced four at a time ([`trace_pixels4`]):
+/// through the BVH (brute force, the reference, traces ray by ray).
 pub fn quads(scene: &SceneView) -> bool {
-    let f = &scene.features;
-    scene.traversal == super::Traversal::Bvh && !f.ray_tree && !f.two_level && f.packed_nodes
+    scene.traversal == super::Traversal::Bvh
 }
 
 /// [`trace_primary`] for four camera rays (those `live`) in one packet walk, then each
-/// light's four shadow rays in one more ([`shade_quad`]); needs [`quads`]. Twin of
+/// light's four shadow rays in one more ([`shade_quad`]). Twin of
 /// `trace_quad` in `shaders/trace.wgsl`.
 pub fn trace_quad(
     scene: &SceneView,
@@ -226,15 +251,14 @@ pub fn trace_quad(
     live: [bool; 4],
     counts: &mut RayCounts,
 ) -> [(Vec3, AovSample); 4] {
-    use super::packet::{Rays4, traverse_packet4};
+    use super::packet::{Rays4, trace4};
     let packet = Rays4 {
         origin: rays.map(|r| r.origin),
         dir: rays.map(|r| r.dir),
         t_max: [T_INF; 4],
         live,
     };
-    let mesh = (scene.params.packed_root, crate::types::NO_MATERIAL);
-    let t = traverse_packet4(scene, mesh, &packet, false);
+    let t = trace4(scene, &packet, false);
     let mut found: [Option<(Surface, &Material)>; 4] = [None; 4];
     let mut shaded: [Option<Shaded>; 4] = [None; 4];
     let mut local_weight = [0.0; 4];
@@ -267,6 +291,84 @@ pub fn trace_quad(
     out
 }
 
+/// [`trace_radiance`] for four camera rays (those `live`), in step: at each step every
+/// ray tree that is not done gives its next ray, and the four are traced in one packet
+/// walk, then each light's shadow rays in one more ([`shade_quad`]); each tree's rays in
+/// the order it takes them alone, so the same sums. Twin of `trace_radiance_row` in
+/// `shaders/trace.wgsl`.
+pub fn trace_radiance4(
+    scene: &SceneView,
+    rays: &[Ray; 4],
+    live: [bool; 4],
+    counts: &mut RayCounts,
+) -> [(Vec3, AovSample); 4] {
+    use super::packet::{Rays4, trace4};
+    let background = Vec3::from(scene.params.background);
+    let mut tasks = [[RayTask::default(); TASK_STACK_SIZE]; 4];
+    let mut count = [0usize; 4];
+    for i in 0..4 {
+        tasks[i][0] = camera_task(scene, &rays[i]);
+        count[i] = live[i] as usize;
+    }
+    let mut out = [(Vec3::ZERO, NO_AOV); 4];
+    let mut task = [RayTask::default(); 4];
+    while count.iter().any(|&c| c > 0) {
+        let mut packet = Rays4 {
+            origin: [Vec3::ZERO; 4],
+            dir: [Vec3::Z; 4],
+            t_max: [T_INF; 4],
+            live: [false; 4],
+        };
+        for i in 0..4 {
+            if count[i] == 0 {
+                continue;
+            }
+            count[i] -= 1;
+            task[i] = tasks[i][count[i]];
+            (packet.origin[i], packet.dir[i], packet.live[i]) = (task[i].origin, task[i].dir, true);
+        }
+        let t = trace4(scene, &packet, false);
+        let mut found: [Option<(Surface, &Material)>; 4] = [None; 4];
+        let mut shaded: [Option<Shaded>; 4] = [None; 4];
+        for i in (0..4).filter(|&i| packet.live[i]) {
+            let hit = &t[i].hit;
+            if hit.object == NO_HIT {
+                out[i].0 += task[i].weight * background;
+                continue;
+            }
+            let ray = Ray {
+                origin: task[i].origin,
+                dir: task[i].dir,
+            };
+            let s = surface_cone(scene, &ray, hit, task[i].cone);
+            let mat = &scene.materials[s.material as usize];
+            if scene.features.aovs && task[i].depth == 0 {
+                out[i].1 = surface_aov(scene, &s, mat, hit.t);
+            }
+            found[i] = Some((s, mat));
+            if 1.0 - mat.reflectivity - mat.transparency > 0.0 {
+                shaded[i] = Some(Shaded { s, dir: ray.dir, mat });
+            }
+        }
+        let local = shade_quad(scene, &shaded, counts);
+        for i in 0..4 {
+            let Some((s, mat)) = &found[i] else {
+                continue;
+            };
+            if shaded[i].is_some() {
+                let local_weight = 1.0 - mat.reflectivity - mat.transparency;
+                out[i].0 += task[i].weight * local_weight * local[i];
+            }
+            let children = Children {
+                tasks: &mut tasks[i],
+                count: &mut count[i],
+            };
+            push_children(scene, &task[i], (task[i].dir, t[i].hit.t), (s, mat), children, counts);
+        }
+    }
+    out
+}
+
 /// [`trace_pixel`] for four neighbouring pixels of a row, `px..px + 4` (those below
 /// `end`), sample by sample through [`trace_quad`]; `out` and `aov_out` hold the
 /// pixels' samples one pixel after the other.
@@ -293,7 +395,11 @@ pub fn trace_pixels4(
             at[i] = Vec2::new(x as f32 + offset.x, py as f32 + offset.y);
             rays[i] = camera_ray(scene, at[i].x, at[i].y);
         }
-        let traced = trace_quad(scene, &rays, live, counts);
+        let traced = if scene.features.ray_tree {
+            trace_radiance4(scene, &rays, live, counts)
+        } else {
+            trace_quad(scene, &rays, live, counts)
+        };
         for i in (0..4).filter(|&i| live[i]) {
             let (c, aov) = traced[i];
             out[i * spp + s] = Sample {

@@ -47,7 +47,7 @@ pub(crate) fn random_triangles_obj(n: usize, seed: u32) -> String {
 
 /// A scene with a world mesh of random triangles, instances of the torus under
 /// non-uniform transforms, spheres, a cylinder, a quad and a plane.
-fn mixed_scene(name: &str) -> Scene {
+pub(crate) fn mixed_scene(name: &str) -> Scene {
     let dir = common::output_dir();
     let obj = dir.join(format!("bvh-{name}.obj"));
     std::fs::write(&obj, random_triangles_obj(3000, 7)).unwrap();

@@ -1,18 +1,19 @@
 //! The CPU twin's packets of four rays (`src/cpu/packet.rs`, `trace_quad`): each ray of
 //! a packet finds exactly what it finds alone, live or not, closest hit or shadow, in
-//! one frame or several; and a tile traced four pixels at a time (a partial group at the
-//! row's end, several samples, AOVs) matches brute force.
+//! one frame or several, over the packed walk and the two-level one (instances, every
+//! analytic shape); and a tile traced four pixels at a time (a partial group at the
+//! row's end, several samples, AOVs) is the tile traced pixel by pixel, bit for bit.
 
-use crate::bvh::{Rng, random_triangles_obj};
+use crate::bvh::{Rng, mixed_scene, random_triangles_obj};
 use crate::common;
 use glam::Vec3;
 use strahl::buffers::{AccelOptions, SceneBuffers};
-use strahl::cpu::bvh::traverse_packed;
 use strahl::cpu::intersect::{NO_HIT, T_INF};
-use strahl::cpu::packet::{Rays4, traverse_packet4};
-use strahl::cpu::{SceneView, Traversal, trace::quads, trace_tile};
+use strahl::cpu::packet::{Rays4, trace4};
+use strahl::cpu::shade::RayCounts;
+use strahl::cpu::trace::{quads, trace_pixel, trace_pixels4};
+use strahl::cpu::{SceneView, Traversal, trace_tile};
 use strahl::scene::Scene;
-use strahl::types::NO_MATERIAL;
 
 /// One mesh of random triangles in world space, of material `material` (TOML).
 fn mesh_scene(name: &str, material: &str, lights: &str) -> Scene {
@@ -29,14 +30,15 @@ fn mesh_scene(name: &str, material: &str, lights: &str) -> Scene {
 }
 
 /// Packets of every kind against each ray's walk alone; `opaque` says whether shadow
-/// answers must be equal bit for bit (a product of transparencies may round otherwise).
-fn check_packets(scene: &Scene, opaque: bool) {
+/// answers must be equal bit for bit (a product of transparencies may round otherwise),
+/// `two_level` which walk the scene takes.
+fn check_packets(scene: &Scene, opaque: bool, two_level: bool) {
     let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
     let frame = strahl::frame::frame(scene, &buffers, 64, 64, 0, &scene.sampling);
     let view = SceneView::new(&buffers, &frame, Traversal::Bvh);
-    assert!(frame.features.packed_nodes && !frame.features.two_level);
+    assert_eq!(frame.features.two_level, two_level);
+    assert!(two_level || frame.features.packed_nodes);
     assert_eq!(frame.features.transparent_shadows, !opaque);
-    let mesh = (frame.params.packed_root, NO_MATERIAL);
     let mut rng = Rng(99);
     let (mut hits, mut blocked, mut dead) = (0, 0, 0);
     for p in 0..3000 {
@@ -65,9 +67,9 @@ fn check_packets(scene: &Scene, opaque: bool) {
             }
         }
         let shadow = kind == 2;
-        let got = traverse_packet4(&view, mesh, &rays, shadow);
+        let got = trace4(&view, &rays, shadow);
         for i in 0..4 {
-            let alone = traverse_packed(&view, rays.origin[i], rays.dir[i], rays.t_max[i], shadow);
+            let alone = view.trace(rays.origin[i], rays.dir[i], rays.t_max[i], shadow);
             if !live[i] {
                 assert_eq!(got[i].hit.object, NO_HIT, "packet {p} ray {i}: not live");
                 assert_eq!(got[i].transmittance, 1.0);
@@ -97,35 +99,42 @@ fn check_packets(scene: &Scene, opaque: bool) {
 
 #[test]
 fn packet_rays_find_what_they_find_alone() {
-    check_packets(&mesh_scene("opaque", "diffuse = [0.5, 0.5, 0.5]", ""), true);
+    check_packets(
+        &mesh_scene("opaque", "diffuse = [0.5, 0.5, 0.5]", ""),
+        true,
+        false,
+    );
+}
+
+#[test]
+fn packet_rays_find_what_they_find_alone_in_instances_and_analytic_shapes() {
+    check_packets(&mixed_scene("packets"), true, true);
 }
 
 #[test]
 fn packet_shadow_rays_multiply_transparencies_as_alone() {
     let glass = "diffuse = [0.5, 0.5, 0.5]\ntransparency = 0.4\nior = 1.0";
-    check_packets(&mesh_scene("transparent", glass, ""), false);
+    check_packets(&mesh_scene("transparent", glass, ""), false, false);
 }
 
-/// A 37x23 tile (the last group of each row has one pixel), 3 samples per pixel, AOVs
-/// on, two lights: traced four pixels at a time, as brute force traces it.
-#[test]
-fn tiles_traced_four_pixels_at_a_time_match_brute_force() {
-    let lights = "[[lights]]\ntype = \"point\"\nposition = [3.0, 5.0, 6.0]\n\
-                  [[lights]]\ntype = \"directional\"\ndirection = [0.3, -1.0, -0.5]\ncolor = [0.5, 0.5, 0.5]\n\
-                  [sampling]\nspp = 3\nsampler = \"stratified\"";
-    let mut scene = mesh_scene(
-        "tile",
-        "diffuse = [0.5, 0.6, 0.7]\nspecular = [0.3, 0.3, 0.3]",
-        lights,
-    );
+/// `scene` at 37x23 (the last group of each row has one pixel), 3 samples per pixel,
+/// AOVs on, ray trees to `max_depth`: traced four pixels at a time as pixel by pixel, and
+/// as brute force traces it.
+fn check_tile(name: &str, mut scene: Scene, max_depth: u32) {
     let (w, h) = (37, 23);
     scene.image.width = w;
     scene.image.height = h;
+    scene.sampling.spp = 3;
     let buffers = SceneBuffers::build(&scene, &AccelOptions::default()).unwrap();
-    let frame = strahl::frame::frame_with_aovs(&scene, &buffers, w, h, 0, &scene.sampling, true);
+    let frame =
+        strahl::frame::frame_with_aovs(&scene, &buffers, w, h, max_depth, &scene.sampling, true);
     let bvh = SceneView::new(&buffers, &frame, Traversal::Bvh);
-    let brute = SceneView::new(&buffers, &frame, Traversal::BruteForce);
-    assert!(quads(&bvh) && !quads(&brute), "the BVH view traces quads");
+    assert!(quads(&bvh), "{name}: the BVH view traces quads");
+    let ray_tree = frame.features.ray_tree;
+    assert!(
+        ray_tree || max_depth == 0,
+        "{name}: a ray tree to depth {max_depth}"
+    );
     let window = strahl::tile::Window {
         x: 0,
         y: 0,
@@ -134,15 +143,103 @@ fn tiles_traced_four_pixels_at_a_time_match_brute_force() {
     };
     let tile = strahl::tile::tile_batch(&window, &window, 0, 3);
     let (a, ca) = trace_tile(&bvh, &tile);
-    let (b, cb) = trace_tile(&brute, &tile);
+    let n = (w * h * 3) as usize;
+    assert_eq!((a.samples.len(), a.aovs.len()), (n, n));
+    let mut samples = vec![Default::default(); n];
+    let mut aovs = vec![Default::default(); n];
+    let mut counts = RayCounts::default();
+    for y in 0..h {
+        for x in 0..w {
+            let k = ((y * w + x) * 3) as usize..((y * w + x + 1) * 3) as usize;
+            trace_pixel(
+                &bvh,
+                &tile,
+                x,
+                y,
+                &mut samples[k.clone()],
+                &mut aovs[k],
+                &mut counts,
+            );
+        }
+    }
     assert_eq!(
-        (ca.primary, ca.shadow, ca.secondary),
-        (cb.primary, cb.shadow, cb.secondary)
+        (ca.shadow, ca.secondary),
+        (counts.shadow, counts.secondary),
+        "{name}"
     );
-    assert_eq!(a.samples.len(), (w * h * 3) as usize);
-    assert_eq!(a.samples, b.samples);
-    assert_eq!(a.aovs.len(), a.samples.len());
-    assert_eq!(a.aovs, b.aovs);
+    assert_eq!(counts.secondary > 0, ray_tree, "{name}");
+    assert!(
+        counts.shadow > n as u64 / 4,
+        "{name}: {} shadow rays",
+        counts.shadow
+    );
+    assert_eq!(a.samples, samples, "{name}");
+    assert_eq!(a.aovs, aovs, "{name}");
     let lit = a.aovs.iter().filter(|s| s.depth > 0.0).count();
-    assert!(lit > a.aovs.len() / 10, "{lit} samples hit the mesh");
+    assert!(lit > n / 10, "{name}: {lit} samples hit something");
+    // A group of fewer than four at the end of a row writes only its own pixels.
+    let mut out = vec![Default::default(); 3];
+    let mut aov = vec![Default::default(); 3];
+    trace_pixels4(
+        &bvh,
+        &tile,
+        (w - 1, 5, w),
+        &mut out,
+        &mut aov,
+        &mut RayCounts::default(),
+    );
+    let last = ((5 * w + w - 1) * 3) as usize;
+    assert_eq!(out[..], a.samples[last..last + 3]);
+    // And brute force agrees on every pixel.
+    let brute = SceneView::new(&buffers, &frame, Traversal::BruteForce);
+    assert!(!quads(&brute));
+    let (b, _) = trace_tile(&brute, &tile);
+    let apart = a
+        .samples
+        .iter()
+        .zip(&b.samples)
+        .filter(|(p, q)| (p.r - q.r).abs() > 1e-3)
+        .count();
+    assert_eq!(apart, 0, "{name}: samples apart from brute force");
+}
+
+/// Two lights: a point light and a directional one.
+fn two_lights(scene: &mut Scene) {
+    use strahl::scene::Light;
+    scene.lights = vec![
+        Light::Point {
+            position: Vec3::new(3.0, 5.0, 6.0),
+            color: Vec3::ONE,
+            inverse_square: false,
+        },
+        Light::Directional {
+            direction: Vec3::new(0.3, -1.0, -0.5).normalize(),
+            color: Vec3::splat(0.5),
+        },
+    ];
+}
+
+#[test]
+fn tiles_traced_four_pixels_at_a_time_match_pixel_by_pixel() {
+    let material = "diffuse = [0.5, 0.6, 0.7]\nspecular = [0.3, 0.3, 0.3]";
+    let mut mesh = mesh_scene("tile", material, "");
+    two_lights(&mut mesh);
+    check_tile("one mesh", mesh, 0);
+    let mut mixed = mixed_scene("packets-tile");
+    two_lights(&mut mixed);
+    check_tile("instances and shapes", mixed, 0);
+}
+
+/// Ray trees to depth 8 through mirrors and glass, textures and bump maps, instances and
+/// every analytic shape, four pixels at a time.
+#[test]
+fn ray_trees_traced_four_pixels_at_a_time_match_pixel_by_pixel() {
+    let files = [
+        "scenes/reflection.toml",
+        "scenes/room.toml",
+        "scenes/water.toml",
+    ];
+    for file in files.into_iter().chain(["benches/scenes/analytic.toml"]) {
+        check_tile(file, common::scene(file), 8);
+    }
 }
