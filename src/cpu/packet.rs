@@ -1,12 +1,14 @@
-//! Packets of four rays through the packed BVH: the CPU's form of the row packets
-//! (`traverse_packet4` in `shaders/shared/rows.wgsl`). The four rays walk the BVH
-//! together, one node at a time, their slab tests in the four lanes of one SSE vector;
-//! a child is entered when any of the rays that reached the node enters its box before
-//! that ray's nearest hit, and where several do both children, in the order most of
-//! them prefer. Unlike the shader, each child carries the mask of the rays that entered
-//! it, so that a leaf's triangles are tested only against those (a triangle test is
-//! scalar here, where the shader's lanes test theirs side by side anyway). Each ray finds
-//! the hit it finds alone ([`super::bvh::traverse_packed`]).
+//! Packets of four rays: the CPU's form of the row packets (`traverse_packet4` in
+//! `shaders/shared/rows.wgsl`), over the packed BVH of a one-mesh scene
+//! ([`traverse_packet4`]) and over the two-level BVH of every other scene
+//! ([`traverse4`]). The four rays walk the BVH together, one node at a time, their slab
+//! tests in the four lanes of one SSE vector; a child is entered when any of the rays
+//! that reached the node enters its box before that ray's nearest hit, and where several
+//! enter both children, in the order most of them prefer. Unlike the shader, each child
+//! carries the mask of the rays that entered it, so that a leaf's triangles are tested
+//! only against those (side by side where the rays share a frame, [`SharedFrame`]).
+//! Each ray finds the hit it finds alone ([`super::bvh::traverse_packed`],
+//! [`super::bvh::traverse`]), bit for bit.
 
 use super::SceneView;
 use super::bvh::{STACK_SIZE, Trace, visit_analytic, visit_triangle};
@@ -239,14 +241,14 @@ impl SharedFrame {
         if (0..4).any(|i| live[i] && rays[i].axes != axes) {
             return None;
         }
-        let r: [TriangleRay; 4] = std::array::from_fn(|i| rays[if live[i] { i } else { first }]);
-        let o = axes.map(|a| Vec4::new(r[0].o[a], r[1].o[a], r[2].o[a], r[3].o[a]));
+        let r = [0, 1, 2, 3].map(|i| &rays[if live[i] { i } else { first }]);
+        let lane = |f: &dyn Fn(&TriangleRay) -> f32| Vec4::new(f(r[0]), f(r[1]), f(r[2]), f(r[3]));
         Some(Self {
             axes,
-            o,
-            sx: Vec4::new(r[0].sx, r[1].sx, r[2].sx, r[3].sx),
-            sy: Vec4::new(r[0].sy, r[1].sy, r[2].sy, r[3].sy),
-            sz: Vec4::new(r[0].sz, r[1].sz, r[2].sz, r[3].sz),
+            o: axes.map(|a| lane(&|t| t.o[a])),
+            sx: lane(&|t| t.sx),
+            sy: lane(&|t| t.sy),
+            sz: lane(&|t| t.sz),
         })
     }
 
