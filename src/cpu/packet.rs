@@ -8,7 +8,9 @@
 //! carries the mask of the rays that entered it, so that a leaf's triangles are tested
 //! only against those (side by side where the rays share a frame, [`SharedFrame`]).
 //! Each ray finds the hit it finds alone ([`super::bvh::traverse_packed`],
-//! [`super::bvh::traverse`]), bit for bit.
+//! [`super::bvh::traverse`]), bit for bit, but for ties: of two hits at exactly the same
+//! t the first tested wins, and a packet may test them in another order (as may a shadow
+//! ray's product of several transparencies).
 
 use super::SceneView;
 use super::bvh::{STACK_SIZE, Trace, visit_analytic, visit_triangle};
