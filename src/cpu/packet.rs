@@ -40,6 +40,21 @@ fn bits(v: glam::BVec4A) -> u32 {
     v.bitmask()
 }
 
+/// The lanes that are `live`, as bits 0 to 3 (the inverse of [`live_of`]).
+#[inline(always)]
+fn live_mask(live: [bool; 4]) -> u32 {
+    live.iter().enumerate().fold(0, |m, (i, &l)| m | (l as u32) << i)
+}
+
+/// Whether a node's left child goes first where the rays in `both` enter both children
+/// at `near_left` and `near_right`: when at least half of them prefer it
+/// (`enter_left_first`; `flip` is 0xf for shadow rays, which prefer the farther child).
+#[inline(always)]
+fn vote_left_first(near_left: Vec4, near_right: Vec4, both: u32, flip: u32) -> bool {
+    let left = (bits(near_left.cmple(near_right)) ^ flip) & both;
+    2 * left.count_ones() >= both.count_ones()
+}
+
 /// One coordinate of the four rays, lane by lane.
 #[inline(always)]
 fn lanes(v: &[Vec3; 4], axis: usize) -> Vec4 {
@@ -65,7 +80,7 @@ pub fn traverse_packet4(
     let inv = [0, 1, 2].map(|k| lanes(&inv_d, k));
     let shared = SharedFrame::new(&tri_rays, rays.live);
     let mut t = Vec4::from_array(rays.t_max);
-    let mut alive = rays.live.iter().enumerate().fold(0u32, |m, (i, &l)| m | (l as u32) << i);
+    let mut alive = live_mask(rays.live);
     // Shadow rays take the farther child first (`enter_left_first`): their votes flip.
     let flip = if shadow { 0xf } else { 0 };
     let nodes = scene.decoded_nodes();
@@ -93,9 +108,7 @@ pub fn traverse_packet4(
                 if children[c] == PACKED_NONE { 0 } else { m }
             });
             if hit[0] != 0 && hit[1] != 0 {
-                let both = hit[0] & hit[1];
-                let left = (bits(near[0].cmple(near[1])) ^ flip) & both;
-                let left_first = 2 * left.count_ones() >= both.count_ones();
+                let left_first = vote_left_first(near[0], near[1], hit[0] & hit[1], flip);
                 let (first, second) = if left_first { (0, 1) } else { (1, 0) };
                 stack[sp] = (children[second], hit[second]);
                 sp += 1;
@@ -362,7 +375,7 @@ pub fn traverse4(scene: &SceneView, rays: &Rays4, shadow: bool) -> [Trace; 4] {
         hit: no_hit(t),
         transmittance: 1.0,
     });
-    let mut alive = rays.live.iter().enumerate().fold(0u32, |m, (i, &l)| m | (l as u32) << i);
+    let mut alive = live_mask(rays.live);
     for k in p.unbounded_first..p.unbounded_first + p.unbounded_count {
         visit_analytic4(scene, k, rays, alive, shadow, &mut result, &mut alive);
     }
@@ -393,9 +406,8 @@ pub fn traverse4(scene: &SceneView, rays: &Rays4, shadow: bool) -> [Trace; 4] {
             let (hl, hr) = (hl & mask, hr & mask);
             if hl != 0 || hr != 0 {
                 let both = hl & hr;
-                let left = (bits(tl.cmple(tr)) ^ flip) & both;
                 let left_first = if both != 0 {
-                    2 * left.count_ones() >= both.count_ones()
+                    vote_left_first(tl, tr, both, flip)
                 } else {
                     hl != 0
                 };
