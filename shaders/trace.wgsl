@@ -34,6 +34,16 @@ fn light_at(i: u32) -> Light {
 // What each sample's camera ray hit first (only with AOVS).
 @group(0) @binding(14) var<storage, read_write> aov_samples: array<AovSample>;
 
+// With FILM_IN_TRACE: the film of the tile's output window, which is its trace window (the
+// filter reaches no neighbouring pixel), and its AOV sums. The stage adds each pixel's
+// samples to it as the reconstruction stage would, and writes no `samples`.
+@group(0) @binding(97) var<storage, read_write> film: array<FilmPixel>;
+@group(0) @binding(98) var<storage, read_write> aov_film: array<AovPixel>;
+
+// With FILM_IN_TRACE, the sums of the samples of an invocation's pixels (`slot` 0, or 0
+// to 3 for `main_quads`).
+var<private> film_sums: array<FilmSum, 4>;
+
 // The camera ray's first hit, for the AOVs.
 var<private> primary_aov: AovSample;
 
@@ -293,15 +303,34 @@ fn window_pixel(id: vec2<u32>) -> bool {
     return id.x < tile.trace_size.x && id.y < tile.trace_size.y;
 }
 
-// Write sample `s` (at image position `at`, colour `c`) of window pixel `id`, if inside.
-fn write_sample(id: vec2<u32>, s: u32, at: vec2<f32>, c: vec3<f32>, aov: AovSample) {
+// Write sample `s` (at image position `at`, colour `c`) of window pixel `id`, if inside;
+// with FILM_IN_TRACE add it to the sums of the pixel's `slot` instead.
+fn write_sample(id: vec2<u32>, s: u32, at: vec2<f32>, c: vec3<f32>, aov: AovSample, slot: u32) {
     if !window_pixel(id) {
+        return;
+    }
+    if FILM_IN_TRACE {
+        let center = vec2<f32>(tile.trace_origin + id) + 0.5;
+        film_sums[slot] = sample_added(film_sums[slot], filter_weight(at, center), c, aov);
         return;
     }
     let k = (id.y * tile.trace_size.x + id.x) * tile.sample_count + s;
     samples[k] = Sample(at.x, at.y, c.r, c.g, c.b);
     if AOVS {
         aov_samples[k] = aov;
+    }
+}
+
+// With FILM_IN_TRACE: add the sums of `slot` to the film at window pixel `id`, if inside
+// (the reconstruction stage's last step).
+fn add_to_film(id: vec2<u32>, slot: u32) {
+    if !FILM_IN_TRACE || !window_pixel(id) {
+        return;
+    }
+    let i = id.y * tile.trace_size.x + id.x;
+    film[i] = film_added(film[i], film_sums[slot]);
+    if AOVS {
+        aov_film[i] = aov_film_added(aov_film[i], film_sums[slot]);
     }
 }
 
@@ -337,8 +366,9 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
     for (var s = 0u; s < tile.sample_count; s++) {
         let at = sample_at(id, s);
         let radiance = trace_radiance(camera_ray(at.x, at.y));
-        write_sample(id, s, at, radiance, primary_aov);
+        write_sample(id, s, at, radiance, primary_aov, 0u);
     }
+    add_to_film(id, 0u);
     // Each atomic is a lane-by-lane loop on llvmpipe, so only the counts the host cannot
     // know are added: every sample traces one camera ray, and without the ray tree there
     // are no secondary rays.
@@ -358,8 +388,9 @@ fn main_rows(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
     for (var s = 0u; s < tile.sample_count; s++) {
         let at = sample_at(id, s);
         let radiance = trace_radiance_row(camera_ray(at.x, at.y), live);
-        write_sample(id, s, at, radiance, primary_aov);
+        write_sample(id, s, at, radiance, primary_aov, 0u);
     }
+    add_to_film(id, 0u);
     add_shadow_rays(shadow_rays);
     add_secondary_rays(secondary_rays);
 }
@@ -385,10 +416,14 @@ fn main_quads(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id
         let at2 = sample_at(id2, s);
         let at3 = sample_at(id3, s);
         let c = trace_quad(camera_ray(at0.x, at0.y), camera_ray(at1.x, at1.y), camera_ray(at2.x, at2.y), camera_ray(at3.x, at3.y), live);
-        write_sample(id0, s, at0, c.a, quad_aovs[0]);
-        write_sample(id1, s, at1, c.b, quad_aovs[1]);
-        write_sample(id2, s, at2, c.c, quad_aovs[2]);
-        write_sample(id3, s, at3, c.d, quad_aovs[3]);
+        write_sample(id0, s, at0, c.a, quad_aovs[0], 0u);
+        write_sample(id1, s, at1, c.b, quad_aovs[1], 1u);
+        write_sample(id2, s, at2, c.c, quad_aovs[2], 2u);
+        write_sample(id3, s, at3, c.d, quad_aovs[3], 3u);
     }
+    add_to_film(id0, 0u);
+    add_to_film(id1, 1u);
+    add_to_film(id2, 2u);
+    add_to_film(id3, 3u);
     add_shadow_rays(shadow_rays);
 }

@@ -71,6 +71,10 @@ pub struct Features {
     pub transparent_shadows: bool,
     /// The lights are read from the uniform light table (at most [`LIGHT_TABLE_SIZE`]).
     pub light_table: bool,
+    /// The filter reaches no neighbouring pixel (radius at most 0.5): the trace stage
+    /// adds its samples to the film itself and the reconstruction stage does not run
+    /// (the GPU path; the CPU twin reconstructs the same sums either way).
+    pub film_in_trace: bool,
     /// AOVs are written.
     pub aovs: bool,
     /// `SamplerKind` as a number.
@@ -96,6 +100,7 @@ impl Features {
             ray_tree: true,
             transparent_shadows: true,
             light_table: false,
+            film_in_trace: false,
             aovs: true,
             sampler,
             filter,
@@ -151,6 +156,7 @@ impl Features {
             ray_tree,
             transparent_shadows: params.flags & PARAMS_TRANSPARENT_SHADOWS != 0,
             light_table: buffers.lights.len() <= LIGHT_TABLE_SIZE,
+            film_in_trace: crate::tile::filter_reach(params.filter_radius) == 0,
             aovs: params.flags & PARAMS_AOVS != 0,
             sampler: params.sampler_kind,
             filter: params.filter_kind,
@@ -173,6 +179,7 @@ impl Features {
             ("RAY_TREE", b(self.ray_tree)),
             ("TRANSPARENT_SHADOWS", b(self.transparent_shadows)),
             ("LIGHT_TABLE", b(self.light_table)),
+            ("FILM_IN_TRACE", b(self.film_in_trace)),
             ("AOVS", b(self.aovs)),
             ("SAMPLER", self.sampler as f64),
             ("FILTER", self.filter as f64),

@@ -30,6 +30,9 @@ override RAY_TREE: bool = true;
 override TRANSPARENT_SHADOWS: bool = true;
 // The lights fit the trace stage's uniform light table (`light_at`).
 override LIGHT_TABLE: bool = false;
+// The filter reaches no neighbouring pixel (radius at most 0.5): the trace stage adds its
+// samples to the film itself and the reconstruction stage does not run.
+override FILM_IN_TRACE: bool = false;
 // Depth, normal and albedo AOVs are written.
 override AOVS: bool = false;
 // The sampler (`SAMPLER_*`) and the reconstruction filter (`FILTER_*`).

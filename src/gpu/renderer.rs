@@ -1,5 +1,7 @@
 //! The GPU backend: the scene's buffers on the device, and per tile one submission per
-//! sample batch (trace, then reconstruct into the film), then one readback.
+//! sample batch (trace, then reconstruct into the film; where the filter reaches no
+//! neighbouring pixel the trace stage adds its samples to the film itself), then one
+//! readback.
 
 use super::GpuContext;
 use super::split::{self, SplitLayout};
@@ -33,6 +35,9 @@ pub struct GpuRenderer<'a> {
     /// (shared/rows.wgsl, the lanes of a row sharing their loads) without a ray tree
     /// (`GpuContext::quads_for`).
     quads: bool,
+    /// Whether the trace stage adds its samples to the film (`Features::film_in_trace`)
+    /// and the reconstruction stage does not run.
+    film_in_trace: bool,
 }
 
 /// Longest wait for one submission before the render is given up as hung.
@@ -89,7 +94,7 @@ impl<'a> GpuRenderer<'a> {
         // The geometry arrays, each cut into chunks that fit one binding.
         let split = SplitLayout::for_buffers(buffers, max_binding);
         let packets = ctx.packets_for(&frame.features);
-        let storage_bindings = 9 + split.all_bindings(packets).len() as u32;
+        let storage_bindings = 11 + split.all_bindings(packets).len() as u32;
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
         if storage_bindings > allowed {
             return Err(Error::Gpu(format!(
@@ -195,10 +200,16 @@ impl<'a> GpuRenderer<'a> {
         } as u64;
         let fit = (max_binding / (trace_pixels * sample_bytes)).max(1) as u32;
         options.batch_spp = options.batch_spp.clamp(1, fit).min(params.spp.max(1));
-        let sample_bytes = size_of::<Sample>() as u64;
+        // The trace stage writes no samples where it adds them to the film itself.
+        let film_in_trace = frame.features.film_in_trace;
+        let sample_slots = if film_in_trace {
+            1
+        } else {
+            trace_pixels * options.batch_spp as u64
+        };
         let samples = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("samples"),
-            size: trace_pixels * options.batch_spp as u64 * sample_bytes,
+            size: sample_slots * size_of::<Sample>() as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
@@ -216,7 +227,7 @@ impl<'a> GpuRenderer<'a> {
         let aov_samples = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("aov samples"),
             size: if aovs {
-                trace_pixels * options.batch_spp as u64 * size_of::<AovSample>() as u64
+                sample_slots * size_of::<AovSample>() as u64
             } else {
                 size_of::<AovSample>() as u64
             },
@@ -272,6 +283,8 @@ impl<'a> GpuRenderer<'a> {
             ("counters", &counters),
             ("sample_table", &sample_table),
             ("aov_samples", &aov_samples),
+            ("film", &film),
+            ("aov_film", &aov_film),
         ];
         if let Some(table) = &flat_objects {
             trace_named.push(("flat_objects", table));
@@ -323,6 +336,7 @@ impl<'a> GpuRenderer<'a> {
             max_batch: options.batch_spp,
             quads: ctx.quads_for(&frame.features),
             aovs,
+            film_in_trace,
         };
         Ok((renderer, options))
     }
@@ -350,6 +364,12 @@ impl<'a> GpuRenderer<'a> {
         first: u32,
         count: u32,
     ) -> Result<Vec<Sample>> {
+        if self.film_in_trace {
+            return Err(Error::Gpu(
+                "this renderer adds its samples to the film in the trace stage and keeps none"
+                    .into(),
+            ));
+        }
         let device = &self.ctx.device;
         let bytes = trace.pixels() * count as u64 * size_of::<Sample>() as u64;
         assert!(
@@ -448,11 +468,15 @@ impl TileRenderer for GpuRenderer<'_> {
                 &self.trace_group,
                 self.trace_invocations(trace),
             );
-            pipelines.reconstruct.dispatch(
-                &mut encoder,
-                &self.reconstruct_group,
-                [out.width, out.height],
-            );
+            if self.film_in_trace {
+                debug_assert!(out == trace, "the filter reaches beyond the pixel");
+            } else {
+                pipelines.reconstruct.dispatch(
+                    &mut encoder,
+                    &self.reconstruct_group,
+                    [out.width, out.height],
+                );
+            }
             if i + 1 == batches.len() {
                 encoder.copy_buffer_to_buffer(&self.film, 0, &self.readback, 0, film_bytes);
                 encoder.copy_buffer_to_buffer(

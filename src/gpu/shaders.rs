@@ -53,6 +53,10 @@ const SAMPLING: Source = (
     "shared/sampling.wgsl",
     include_str!("../../shaders/shared/sampling.wgsl"),
 );
+const FILTER: Source = (
+    "shared/filter.wgsl",
+    include_str!("../../shaders/shared/filter.wgsl"),
+);
 const TRACE: Source = ("trace.wgsl", include_str!("../../shaders/trace.wgsl"));
 const RECONSTRUCT: Source = (
     "reconstruct.wgsl",
@@ -72,14 +76,14 @@ pub const TRACE_STAGE: Stage = Stage {
     name: "trace",
     modules: &[
         TYPES, FEATURES, UNIFORMS, RNG, CAMERA, INTERSECT, BVH, LANES, TEXTURE, SHADE, SAMPLING,
-        TRACE,
+        FILTER, TRACE,
     ],
 };
 
 /// The reconstruction stage (`shaders/reconstruct.wgsl`).
 pub const RECONSTRUCT_STAGE: Stage = Stage {
     name: "reconstruct",
-    modules: &[TYPES, FEATURES, UNIFORMS, RECONSTRUCT],
+    modules: &[TYPES, FEATURES, UNIFORMS, FILTER, RECONSTRUCT],
 };
 
 /// Every stage.

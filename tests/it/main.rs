@@ -15,6 +15,7 @@ mod cli_tools;
 mod closed_form;
 mod cpu_packets;
 mod farm_recipe;
+mod film_in_trace;
 mod flat_packets;
 mod fuzz;
 mod gpu_vs_cpu;

@@ -15,7 +15,7 @@ use strahl::tile::RenderOptions;
 /// A torus over a floor (half of it: the image shows its edge) at an image size that is no multiple of 8, seen from where
 /// much of the image is background, lit from the side (half the torus faces away from
 /// the point light) and from above; `floor` is the floor's material.
-fn scene(floor: &str) -> Scene {
+pub(crate) fn scene(floor: &str) -> Scene {
     Scene::from_toml(&scene_text(floor), &common::root().join("packets.toml"))
         .unwrap_or_else(|e| panic!("{e}"))
 }

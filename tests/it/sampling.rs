@@ -25,7 +25,9 @@ fn gpu_and_cpu_place_samples_identically() {
             seed: 7,
             ..Default::default()
         };
-        let frame = strahl::frame::frame(&scene, &buffers, 40, 30, 1, &sampling);
+        let mut frame = strahl::frame::frame(&scene, &buffers, 40, 30, 1, &sampling);
+        // Samples are kept only where the reconstruction stage runs.
+        frame.features.film_in_trace = false;
         let (mut r, _) =
             strahl::gpu::GpuRenderer::new(gpu, &buffers, &frame, &RenderOptions::default())
                 .unwrap();
