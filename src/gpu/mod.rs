@@ -31,6 +31,9 @@ pub struct GpuContext {
     /// Whether flat scenes with mesh instances take the row packets (see
     /// [`GpuContext::instance_lists`]).
     instance_lists: bool,
+    /// Whether the row packets read their word views from textures (see
+    /// [`GpuContext::word_textures`]).
+    word_textures: bool,
     /// The pipeline cache kept on disk, where the device has one.
     disk_cache: Option<disk_cache::DiskCache>,
 }
@@ -90,6 +93,23 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
     s
 }
 
+/// Whether lavapipe on a driver of this `driver_info` loads a storage buffer lane by lane,
+/// in a loop over the lanes of the row (Mesa 22 and before; Mesa 25 gathers).
+fn storage_lane_by_lane(driver_info: &str) -> bool {
+    let version = driver_info.split("Mesa ").nth(1);
+    let major = version.and_then(|v| v.split('.').next()?.parse::<u32>().ok());
+    major.is_some_and(|m| m <= 22)
+}
+
+/// `STRAHL_{name}=0|1` when set, for measuring; else `default`.
+fn switch(name: &str, default: bool) -> bool {
+    match std::env::var(format!("STRAHL_{name}")).as_deref().map(str::trim) {
+        Ok("0") => false,
+        Ok("1") => true,
+        _ => default,
+    }
+}
+
 /// Whether the row packets should walk a flat scene's mesh instances as a list (each
 /// instance in turn) on a driver of this `driver_info`: where lavapipe loads a storage
 /// buffer lane by lane (Mesa 22 and before), which the per-lane top-level walk pays at
@@ -97,14 +117,16 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
 /// walk was 1.7x faster (docs/performance.md). `STRAHL_INSTANCE_LISTS=0|1` decides
 /// instead, for measuring.
 pub fn instance_lists_suit(driver_info: &str) -> bool {
-    match std::env::var("STRAHL_INSTANCE_LISTS").as_deref().map(str::trim) {
-        Ok("0") => return false,
-        Ok("1") => return true,
-        _ => {}
-    }
-    let version = driver_info.split("Mesa ").nth(1);
-    let major = version.and_then(|v| v.split('.').next()?.parse::<u32>().ok());
-    major.is_some_and(|m| m <= 22)
+    switch("INSTANCE_LISTS", storage_lane_by_lane(driver_info))
+}
+
+/// Whether the row packets should read the words of packed nodes and triangles from
+/// textures (`textureLoad`) instead of storage buffers on a driver of this `driver_info`:
+/// where lavapipe loads a storage buffer lane by lane (Mesa 22 and before), a texel fetch
+/// is one AVX2 gather, and the packet walks were 1.15x to 1.5x faster; on Mesa 25 they were
+/// no faster (docs/performance.md). `STRAHL_WORD_TEXTURES=0|1` decides instead.
+pub fn word_textures_suit(driver_info: &str) -> bool {
+    switch("WORD_TEXTURES", storage_lane_by_lane(driver_info))
 }
 
 /// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
@@ -189,6 +211,7 @@ impl GpuContext {
         }))
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
         let instance_lists = instance_lists_suit(&info.driver_info);
+        let word_textures = word_textures_suit(&info.driver_info);
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
         Ok(Self {
@@ -200,6 +223,7 @@ impl GpuContext {
             shader_dir,
             packets,
             instance_lists,
+            word_textures,
             disk_cache,
         })
     }
@@ -223,6 +247,19 @@ impl GpuContext {
     /// ([`instance_lists_suit`]); elsewhere each lane walks their top level alone.
     pub fn instance_lists(&self) -> bool {
         self.instance_lists
+    }
+
+    /// Whether the row packets read the words of packed nodes and triangles from
+    /// textures ([`word_textures_suit`]) where they fit one.
+    pub fn word_textures(&self) -> bool {
+        self.word_textures
+    }
+
+    /// This context with the word textures on or off (for comparisons).
+    pub fn with_word_textures(mut self, on: bool) -> Self {
+        self.word_textures = on;
+        self.pipelines = Default::default();
+        self
     }
 
     /// The pipeline cache kept on disk, where there is one (see `disk_cache`).

@@ -12,6 +12,8 @@ pub enum Kind {
     Read,
     /// A read-write storage buffer.
     ReadWrite,
+    /// A 2D texture of unsigned integers, read with `textureLoad`.
+    UintTexture,
 }
 
 /// A binding of bind group 0 as a stage's WGSL declares it.
@@ -41,6 +43,20 @@ pub fn bindings_of(module: &naga::Module) -> Vec<Binding> {
                     Kind::ReadWrite
                 }
                 naga::AddressSpace::Storage { .. } => Kind::Read,
+                naga::AddressSpace::Handle
+                    if matches!(
+                        module.types[var.ty].inner,
+                        naga::TypeInner::Image {
+                            class: naga::ImageClass::Sampled {
+                                kind: naga::ScalarKind::Uint,
+                                ..
+                            },
+                            ..
+                        }
+                    ) =>
+                {
+                    Kind::UintTexture
+                }
                 _ => return None,
             };
             Some(Binding {
@@ -61,14 +77,21 @@ pub fn layout_entries(bindings: &[Binding]) -> Vec<wgpu::BindGroupLayoutEntry> {
         .map(|&Binding { number, kind, .. }| wgpu::BindGroupLayoutEntry {
             binding: number,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: match kind {
-                    Kind::Uniform => wgpu::BufferBindingType::Uniform,
-                    Kind::Read => wgpu::BufferBindingType::Storage { read_only: true },
-                    Kind::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+            ty: match kind {
+                Kind::UintTexture => wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
                 },
-                has_dynamic_offset: false,
-                min_binding_size: None,
+                _ => wgpu::BindingType::Buffer {
+                    ty: match kind {
+                        Kind::Uniform => wgpu::BufferBindingType::Uniform,
+                        Kind::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                        _ => wgpu::BufferBindingType::Storage { read_only: false },
+                    },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
             },
             count: None,
         })
@@ -139,6 +162,17 @@ impl StagePipeline {
         named: &[(&str, &wgpu::Buffer)],
         numbered: &[(u32, &wgpu::Buffer)],
     ) -> Result<wgpu::BindGroup, String> {
+        self.bind_group_with_textures(device, named, numbered, &[])
+    }
+
+    /// [`Self::bind_group`] with textures too, by binding number.
+    pub fn bind_group_with_textures(
+        &self,
+        device: &wgpu::Device,
+        named: &[(&str, &wgpu::Buffer)],
+        numbered: &[(u32, &wgpu::Buffer)],
+        textures: &[(u32, &wgpu::TextureView)],
+    ) -> Result<wgpu::BindGroup, String> {
         let mut entries: Vec<wgpu::BindGroupEntry> = Vec::new();
         for &(name, buffer) in named {
             let binding = self
@@ -154,6 +188,10 @@ impl StagePipeline {
         entries.extend(numbered.iter().map(|&(binding, b)| wgpu::BindGroupEntry {
             binding,
             resource: b.as_entire_binding(),
+        }));
+        entries.extend(textures.iter().map(|&(binding, view)| wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::TextureView(view),
         }));
         entries.sort_by_key(|e| e.binding);
         let given: Vec<u32> = entries.iter().map(|e| e.binding).collect();

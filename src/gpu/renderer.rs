@@ -92,8 +92,12 @@ impl<'a> GpuRenderer<'a> {
             )
         };
         // The geometry arrays, each cut into chunks that fit one binding.
-        let split = SplitLayout::for_buffers(buffers, max_binding);
         let packets = ctx.packets_for(&frame.features);
+        let mut split = SplitLayout::for_buffers(buffers, max_binding);
+        if packets && ctx.word_textures() {
+            let rows = device.limits().max_texture_dimension_2d;
+            split = split.with_word_textures(SplitLayout::lengths(buffers), rows);
+        }
         let storage_bindings = 11 + split.all_bindings(packets).len() as u32;
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
         if storage_bindings > allowed {
@@ -124,6 +128,37 @@ impl<'a> GpuRenderer<'a> {
         // The row packets read some arrays a word at a time, through `array<u32>` views
         // of the same chunks.
         let mut views: Vec<(u32, usize)> = Vec::new();
+        let mut word_textures: Vec<(u32, wgpu::TextureView)> = Vec::new();
+        // Or from textures of the same words (`SplitLayout::textures`).
+        for k in (0..split::ARRAYS.len()).filter(|&k| split.textures[k]) {
+            let width = split::WORD_TEXTURE_WIDTH;
+            let height = SplitLayout::texture_rows(geometry_bytes[k].len());
+            let mut data = geometry_bytes[k].clone();
+            data.resize((width * height * 4) as usize, 0);
+            let texture = device.create_texture_with_data(
+                &ctx.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some(split::ARRAYS[k].name),
+                    size: wgpu::Extent3d {
+                        width,
+                        height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::R32Uint,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &data,
+            );
+            word_textures.push((
+                split::TEXTURE_BINDINGS + k as u32,
+                texture.create_view(&Default::default()),
+            ));
+        }
         if packets {
             for k in 0..split::ARRAYS.len() {
                 let first = split.bindings(k)[0];
@@ -289,13 +324,11 @@ impl<'a> GpuRenderer<'a> {
         if let Some(table) = &flat_objects {
             trace_named.push(("flat_objects", table));
         }
+        let texture_views: Vec<(u32, &wgpu::TextureView)> =
+            word_textures.iter().map(|(b, v)| (*b, v)).collect();
         let trace_group = pipelines
             .trace
-            .bind_group(
-                device,
-                &trace_named,
-                &generated,
-            )
+            .bind_group_with_textures(device, &trace_named, &generated, &texture_views)
             .map_err(|e| bind_err("trace", e))?;
         let reconstruct_group = pipelines
             .reconstruct

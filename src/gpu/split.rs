@@ -70,6 +70,13 @@ pub const ARRAYS: [SplitArray; 5] = [
     },
 ];
 
+/// The binding of array `k`'s word texture is this plus `k`.
+pub const TEXTURE_BINDINGS: u32 = 200;
+
+/// Width in words (`R32Uint` texels) of the word textures: a row holds 16 KiB, whole
+/// packed nodes (8 words) and triangles (12 words: a triangle may span two rows).
+pub const WORD_TEXTURE_WIDTH: u32 = 4096;
+
 /// The first binding number used for second and later chunks.
 pub const EXTRA_BINDINGS: u32 = 16;
 
@@ -78,6 +85,10 @@ pub const EXTRA_BINDINGS: u32 = 16;
 pub struct SplitLayout {
     /// Per array of [`ARRAYS`]: (log2 elements per chunk, number of chunks).
     pub arrays: [(u32, u32); 5],
+    /// Per array: whether the row packets read its words from a texture (an
+    /// `R32Uint` texture [`WORD_TEXTURE_WIDTH`] wide at [`TEXTURE_BINDINGS`] + k, by
+    /// `textureLoad`) instead of its `array<u32>` view.
+    pub textures: [bool; 5],
 }
 
 impl SplitLayout {
@@ -91,7 +102,38 @@ impl SplitLayout {
             let chunks = (lengths[k].max(1) as u64).div_ceil(per_chunk).max(1);
             (shift.min(31), chunks as u32)
         });
-        Self { arrays }
+        Self {
+            arrays,
+            textures: [false; 5],
+        }
+    }
+
+    /// This layout with the word arrays of `lengths` elements read from textures where
+    /// they are in one chunk and fit a texture of at most `max_rows` rows.
+    pub fn with_word_textures(mut self, lengths: [usize; 5], max_rows: u32) -> Self {
+        self.textures = std::array::from_fn(|k| {
+            let words = lengths[k] as u64 * ARRAYS[k].stride / 4;
+            !ARRAYS[k].word.0.is_empty()
+                && self.arrays[k].1 == 1
+                && words <= WORD_TEXTURE_WIDTH as u64 * max_rows as u64
+        });
+        self
+    }
+
+    /// The element counts of a scene's splittable arrays, in the order of [`ARRAYS`].
+    pub fn lengths(buffers: &crate::buffers::SceneBuffers) -> [usize; 5] {
+        [
+            buffers.nodes.len(),
+            buffers.triangles.len(),
+            buffers.shading.len(),
+            buffers.vertices.len(),
+            buffers.packed_nodes.len(),
+        ]
+    }
+
+    /// Rows of array `k`'s word texture for `bytes` of data (at least one).
+    pub fn texture_rows(bytes: usize) -> u32 {
+        ((bytes as u64 / 4).div_ceil(WORD_TEXTURE_WIDTH as u64) as u32).max(1)
     }
 
     /// Every array in one binding (what naga validates and the reconstruction stage uses).
@@ -101,16 +143,7 @@ impl SplitLayout {
 
     /// The layout for a scene's buffers under a binding limit of `max_binding` bytes.
     pub fn for_buffers(buffers: &crate::buffers::SceneBuffers, max_binding: u64) -> Self {
-        Self::new(
-            [
-                buffers.nodes.len(),
-                buffers.triangles.len(),
-                buffers.shading.len(),
-                buffers.vertices.len(),
-                buffers.packed_nodes.len(),
-            ],
-            max_binding,
-        )
+        Self::new(Self::lengths(buffers), max_binding)
     }
 
     /// Whether anything is split.
@@ -129,7 +162,7 @@ impl SplitLayout {
     /// The binding numbers of array `k`'s word views (one per chunk, after every chunk's
     /// binding), for the arrays the row packets load a word at a time.
     pub fn view_bindings(&self, k: usize) -> Vec<u32> {
-        if ARRAYS[k].word.0.is_empty() {
+        if ARRAYS[k].word.0.is_empty() || self.textures[k] {
             return Vec::new();
         }
         let first = EXTRA_BINDINGS + self.arrays.iter().map(|a| a.1 - 1).sum::<u32>();
@@ -198,7 +231,19 @@ impl SplitLayout {
                 element(&format!("return {}{{c}}[j];", a.name))
             );
             let (word_loader, view) = a.word;
-            if words && !word_loader.is_empty() {
+            if words && self.textures[k] {
+                let _ = writeln!(
+                    s,
+                    "@group(0) @binding({}) var {view}_texture: texture_2d<u32>;\n\
+                     fn {word_loader}(i: u32, k: u32) -> u32 {{\n    \
+                     let w = i * {}u + k;\n    \
+                     return textureLoad({view}_texture, vec2<u32>(w & {}u, w >> {}u), 0).x;\n}}",
+                    TEXTURE_BINDINGS + k as u32,
+                    a.stride / 4,
+                    WORD_TEXTURE_WIDTH - 1,
+                    WORD_TEXTURE_WIDTH.trailing_zeros()
+                );
+            } else if words && !word_loader.is_empty() {
                 for (c, b) in self.view_bindings(k).iter().enumerate() {
                     let suffix = if c == 0 {
                         String::new()
@@ -275,5 +320,29 @@ mod tests {
         assert!(!l.wgsl(false).contains("triangle_words"));
         assert!(l.wgsl(true).contains("triangle_words_4[j * 12u + k]"));
         assert!(l.wgsl(true).contains("packed_node_words[j * 8u + k]"));
+    }
+
+    #[test]
+    fn word_textures_take_the_word_arrays_in_one_chunk_that_fit() {
+        let lengths = [1000, 1000, 1000, 0, 500];
+        let l = SplitLayout::new(lengths, 128 << 20).with_word_textures(lengths, 16384);
+        assert_eq!(l.textures, [false, true, false, false, true]);
+        assert!(l.view_bindings(1).is_empty() && l.view_bindings(4).is_empty());
+        assert_eq!(l.all_bindings(true), l.all_bindings(false));
+        let w = l.wgsl(true);
+        assert!(w.contains("@binding(201) var triangle_words_texture: texture_2d<u32>;"));
+        assert!(w.contains("@binding(204) var packed_node_words_texture: texture_2d<u32>;"));
+        assert!(w.contains("let w = i * 12u + k;") && w.contains("w & 4095u, w >> 12u"));
+        assert!(!w.contains("var<storage, read> triangle_words"));
+        // 1000 triangles of 12 words: 3 rows; too many rows for the texture: a view.
+        assert_eq!(SplitLayout::texture_rows(1000 * 48), 3);
+        let small = SplitLayout::new(lengths, 128 << 20).with_word_textures(lengths, 2);
+        assert_eq!(small.textures, [false, false, false, false, true]);
+        // A split array keeps its views (the triangles in five chunks), one in one chunk
+        // (4M packed nodes in 128 MiB) does not.
+        let big = [8_000_000, 10_000_000, 10_000_000, 0, 4_000_000];
+        let split = SplitLayout::new(big, 128 << 20).with_word_textures(big, 1 << 20);
+        assert_eq!(split.textures, [false, false, false, false, true]);
+        assert_eq!(split.view_bindings(1).len(), 5);
     }
 }

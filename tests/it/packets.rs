@@ -167,6 +167,55 @@ fn row_packets_match_the_cpu_twin_and_the_per_lane_walk() {
     }
 }
 
+/// The row packets read the words of packed nodes and triangles from textures or from
+/// storage buffers (`GpuContext::with_word_textures`, on by default only where lavapipe
+/// loads storage lane by lane): the same loads, so the same images and ray counts, on
+/// the quads (one mesh), flat rows (example.toml) and the rows' ray tree (a mirror floor
+/// at depth 3).
+#[test]
+fn word_textures_give_the_same_images() {
+    let Some(gpu) = common::gpu() else { return };
+    if !gpu.packets() {
+        common::skip(&format!(
+            "word textures: {} has no row packets",
+            gpu.info.name
+        ));
+        return;
+    }
+    let textures = GpuContext::new().unwrap().with_word_textures(true);
+    let views = GpuContext::new().unwrap().with_word_textures(false);
+    let mut example = common::scene("scenes/example.toml");
+    example.image.width = 41;
+    example.image.height = 27;
+    let mut mirror = scene(FLOORS[2].1);
+    mirror.image.max_depth = 3;
+    let options = RenderOptions {
+        tile_size: 16,
+        batch_spp: 2,
+    };
+    for (name, scene) in [
+        ("one mesh", scene(FLOORS[1].1)),
+        ("example", example),
+        ("mirror floor", mirror),
+    ] {
+        let run = |ctx: &GpuContext| {
+            let (film, stats, _) = render_scene(
+                &scene,
+                &AccelOptions::default(),
+                Backend::Gpu(ctx),
+                &options,
+            )
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+            (film.radiance(), stats.rays)
+        };
+        let (a, a_rays) = run(&textures);
+        let (b, b_rays) = run(&views);
+        assert!(a == b, "{name}: the images differ");
+        assert_eq!(a_rays, b_rays, "{name}");
+        assert!(a.iter().any(|p| p[0] > 0.05), "{name}: a black image");
+    }
+}
+
 /// `strahl bench` says which rows took the row packets: on lavapipe the GPU row of a
 /// one-mesh scene and of a flat one (example.toml: a mesh, spheres, a plane), never a
 /// CPU row nor a scene with more analytic objects than a flat scene lists.

@@ -12,6 +12,12 @@ fn every_stage_validates() {
             }
         }
     }
+    // The row packets reading their words from textures.
+    let textured = split.with_word_textures([1; 5], 1);
+    assert!(textured.textures.contains(&true));
+    if let Err(e) = strahl::gpu::shaders::TRACE_STAGE.validate_from(&textured, true, None) {
+        panic!("word textures: {e}");
+    }
 }
 
 /// Without the row packets the trace stage uses no subgroup operation, so it runs on
