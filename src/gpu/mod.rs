@@ -31,9 +31,9 @@ pub struct GpuContext {
     /// Whether flat scenes with mesh instances take the row packets (see
     /// [`GpuContext::instance_lists`]).
     instance_lists: bool,
-    /// Whether the row packets read their word views from textures (see
-    /// [`GpuContext::word_textures`]).
-    word_textures: bool,
+    /// Whether the trace stage reads the geometry arrays from textures (see
+    /// [`GpuContext::geometry_textures`]).
+    geometry_textures: bool,
     /// The pipeline cache kept on disk, where the device has one.
     disk_cache: Option<disk_cache::DiskCache>,
 }
@@ -120,13 +120,13 @@ pub fn instance_lists_suit(driver_info: &str) -> bool {
     switch("INSTANCE_LISTS", storage_lane_by_lane(driver_info))
 }
 
-/// Whether the row packets should read the words of packed nodes and triangles from
-/// textures (`textureLoad`) instead of storage buffers on a driver of this `driver_info`:
-/// where lavapipe loads a storage buffer lane by lane (Mesa 22 and before), a texel fetch
-/// is one AVX2 gather, and the packet walks were 1.15x to 1.5x faster; on Mesa 25 they were
-/// no faster (docs/performance.md). `STRAHL_WORD_TEXTURES=0|1` decides instead.
-pub fn word_textures_suit(driver_info: &str) -> bool {
-    switch("WORD_TEXTURES", storage_lane_by_lane(driver_info))
+/// Whether the trace stage should read the geometry arrays (BVH nodes, triangles, their
+/// shading data and vertices, packed nodes) from textures (`textureLoad`) instead of
+/// storage buffers on a driver of this `driver_info`: where lavapipe loads a storage
+/// buffer lane by lane (Mesa 22 and before), a texel fetch is one AVX2 gather per word
+/// (docs/performance.md). `STRAHL_GEOMETRY_TEXTURES=0|1` decides instead.
+pub fn geometry_textures_suit(driver_info: &str) -> bool {
+    switch("GEOMETRY_TEXTURES", storage_lane_by_lane(driver_info))
 }
 
 /// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
@@ -211,7 +211,7 @@ impl GpuContext {
         }))
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
         let instance_lists = instance_lists_suit(&info.driver_info);
-        let word_textures = word_textures_suit(&info.driver_info);
+        let geometry_textures = geometry_textures_suit(&info.driver_info);
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
         Ok(Self {
@@ -223,7 +223,7 @@ impl GpuContext {
             shader_dir,
             packets,
             instance_lists,
-            word_textures,
+            geometry_textures,
             disk_cache,
         })
     }
@@ -249,15 +249,15 @@ impl GpuContext {
         self.instance_lists
     }
 
-    /// Whether the row packets read the words of packed nodes and triangles from
-    /// textures ([`word_textures_suit`]) where they fit one.
-    pub fn word_textures(&self) -> bool {
-        self.word_textures
+    /// Whether the trace stage reads the geometry arrays from textures
+    /// ([`geometry_textures_suit`]) where they fit one.
+    pub fn geometry_textures(&self) -> bool {
+        self.geometry_textures
     }
 
-    /// This context with the word textures on or off (for comparisons).
-    pub fn with_word_textures(mut self, on: bool) -> Self {
-        self.word_textures = on;
+    /// This context with the geometry textures on or off (for comparisons).
+    pub fn with_geometry_textures(mut self, on: bool) -> Self {
+        self.geometry_textures = on;
         self.pipelines = Default::default();
         self
     }

@@ -94,9 +94,9 @@ impl<'a> GpuRenderer<'a> {
         // The geometry arrays, each cut into chunks that fit one binding.
         let packets = ctx.packets_for(&frame.features);
         let mut split = SplitLayout::for_buffers(buffers, max_binding);
-        if packets && ctx.word_textures() {
+        if ctx.geometry_textures() {
             let rows = device.limits().max_texture_dimension_2d;
-            split = split.with_word_textures(SplitLayout::lengths(buffers), rows);
+            split = split.with_textures(SplitLayout::lengths(buffers), rows);
         }
         let storage_bindings = 11 + split.all_bindings(packets).len() as u32;
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
@@ -128,39 +128,21 @@ impl<'a> GpuRenderer<'a> {
         // The row packets read some arrays a word at a time, through `array<u32>` views
         // of the same chunks.
         let mut views: Vec<(u32, usize)> = Vec::new();
-        let mut word_textures: Vec<(u32, wgpu::TextureView)> = Vec::new();
-        // Or from textures of the same words (`SplitLayout::textures`).
+        // The arrays read from textures (`SplitLayout::textures`): their elements, and
+        // for the row packets their words.
+        let mut geometry_textures: Vec<(u32, wgpu::TextureView)> = Vec::new();
         for k in (0..split::ARRAYS.len()).filter(|&k| split.textures[k]) {
-            let width = split::WORD_TEXTURE_WIDTH;
-            let height = SplitLayout::texture_rows(geometry_bytes[k].len());
-            let mut data = geometry_bytes[k].clone();
-            data.resize((width * height * 4) as usize, 0);
-            let texture = device.create_texture_with_data(
-                &ctx.queue,
-                &wgpu::TextureDescriptor {
-                    label: Some(split::ARRAYS[k].name),
-                    size: wgpu::Extent3d {
-                        width,
-                        height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::R32Uint,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &data,
-            );
-            word_textures.push((
-                split::TEXTURE_BINDINGS + k as u32,
-                texture.create_view(&Default::default()),
-            ));
+            let bytes = &geometry_bytes[k];
+            let element = (split::ELEMENT_TEXTURE_BINDINGS, 16, wgpu::TextureFormat::Rgba32Uint);
+            let word = (split::TEXTURE_BINDINGS, 4, wgpu::TextureFormat::R32Uint);
+            let words = packets && !split::ARRAYS[k].word.0.is_empty();
+            for (first, texel, format) in std::iter::once(element).chain(words.then_some(word)) {
+                let texture = geometry_texture(ctx, split::ARRAYS[k].name, bytes, texel, format);
+                geometry_textures.push((first + k as u32, texture.create_view(&Default::default())));
+            }
         }
         if packets {
-            for k in 0..split::ARRAYS.len() {
+            for k in (0..split::ARRAYS.len()).filter(|&k| !split.view_bindings(k).is_empty()) {
                 let first = split.bindings(k)[0];
                 let at = geometry.iter().position(|g| g.0 == first).expect("bound");
                 views.extend(
@@ -325,7 +307,7 @@ impl<'a> GpuRenderer<'a> {
             trace_named.push(("flat_objects", table));
         }
         let texture_views: Vec<(u32, &wgpu::TextureView)> =
-            word_textures.iter().map(|(b, v)| (*b, v)).collect();
+            geometry_textures.iter().map(|(b, v)| (*b, v)).collect();
         let trace_group = pipelines
             .trace
             .bind_group_with_textures(device, &trace_named, &generated, &texture_views)
@@ -454,6 +436,40 @@ impl<'a> GpuRenderer<'a> {
 
 /// The bytes of a slice, or of one zeroed element when it is empty (bindings must not be
 /// empty).
+/// A texture [`split::WORD_TEXTURE_WIDTH`] texels wide of `format` (`texel` bytes per
+/// texel) holding `bytes`, zero-padded to whole rows.
+fn geometry_texture(
+    ctx: &GpuContext,
+    label: &str,
+    bytes: &[u8],
+    texel: usize,
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    let width = split::WORD_TEXTURE_WIDTH;
+    let height = SplitLayout::texture_rows(bytes.len(), texel);
+    let mut data = bytes.to_vec();
+    data.resize(width as usize * height as usize * texel, 0);
+    ctx.device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &data,
+    )
+}
+
 fn non_empty<T: Pod + Default>(data: &[T]) -> Vec<u8> {
     if data.is_empty() {
         bytemuck::bytes_of(&T::default()).to_vec()

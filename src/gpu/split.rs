@@ -24,6 +24,9 @@ pub struct SplitArray {
     /// out in memory) and the `array<u32>` view of the same buffer it reads. Empty for
     /// the others.
     pub word: (&'static str, &'static str),
+    /// The element built from its 16-byte texels `t0`, `t1`, ... (`vec4<u32>`), for the
+    /// arrays read from textures ([`SplitLayout::textures`]).
+    pub from_texels: &'static str,
 }
 
 /// The trace stage's splittable arrays, in this order everywhere.
@@ -35,6 +38,7 @@ pub const ARRAYS: [SplitArray; 5] = [
         binding: 2,
         stride: 32,
         word: ("", ""),
+        from_texels: "BvhNode(bitcast<vec3<f32>>(t0.xyz), t0.w, bitcast<vec3<f32>>(t1.xyz), t1.w)",
     },
     SplitArray {
         name: "triangles",
@@ -43,6 +47,7 @@ pub const ARRAYS: [SplitArray; 5] = [
         binding: 3,
         stride: 48,
         word: ("triangle_word", "triangle_words"),
+        from_texels: "Triangle(bitcast<vec3<f32>>(t0.xyz), t0.w, bitcast<vec3<f32>>(t1.xyz), t1.w, bitcast<vec3<f32>>(t2.xyz), t2.w)",
     },
     SplitArray {
         name: "shading",
@@ -51,6 +56,7 @@ pub const ARRAYS: [SplitArray; 5] = [
         binding: 4,
         stride: 16,
         word: ("", ""),
+        from_texels: "TriangleShading(t0.x, t0.y, t0.z, t0.w)",
     },
     SplitArray {
         name: "vertices",
@@ -59,6 +65,7 @@ pub const ARRAYS: [SplitArray; 5] = [
         binding: 5,
         stride: 32,
         word: ("", ""),
+        from_texels: "Vertex(bitcast<vec3<f32>>(t0.xyz), bitcast<f32>(t0.w), bitcast<f32>(t1.x), bitcast<f32>(t1.y), bitcast<f32>(t1.z), bitcast<f32>(t1.w))",
     },
     SplitArray {
         name: "packed_nodes",
@@ -67,14 +74,18 @@ pub const ARRAYS: [SplitArray; 5] = [
         binding: 15,
         stride: 32,
         word: ("packed_node_word", "packed_node_words"),
+        from_texels: "PackedNode(t0, t1)",
     },
 ];
 
 /// The binding of array `k`'s word texture is this plus `k`.
 pub const TEXTURE_BINDINGS: u32 = 200;
 
-/// Width in words (`R32Uint` texels) of the word textures: a row holds 16 KiB, whole
-/// packed nodes (8 words) and triangles (12 words: a triangle may span two rows).
+/// The binding of array `k`'s element texture is this plus `k`.
+pub const ELEMENT_TEXTURE_BINDINGS: u32 = 210;
+
+/// Width in texels of the textures an array is read from: `R32Uint` texels for its words
+/// (the row packets), `Rgba32Uint` texels (16 bytes) for its elements.
 pub const WORD_TEXTURE_WIDTH: u32 = 4096;
 
 /// The first binding number used for second and later chunks.
@@ -85,9 +96,11 @@ pub const EXTRA_BINDINGS: u32 = 16;
 pub struct SplitLayout {
     /// Per array of [`ARRAYS`]: (log2 elements per chunk, number of chunks).
     pub arrays: [(u32, u32); 5],
-    /// Per array: whether the row packets read its words from a texture (an
-    /// `R32Uint` texture [`WORD_TEXTURE_WIDTH`] wide at [`TEXTURE_BINDINGS`] + k, by
-    /// `textureLoad`) instead of its `array<u32>` view.
+    /// Per array: whether it is read from textures (by `textureLoad`) instead of storage
+    /// buffers: its elements from an `Rgba32Uint` texture [`WORD_TEXTURE_WIDTH`] wide at
+    /// [`ELEMENT_TEXTURE_BINDINGS`] + k, and for the row packets its words from an
+    /// `R32Uint` texture as wide at [`TEXTURE_BINDINGS`] + k. Such an array has no
+    /// storage binding.
     pub textures: [bool; 5],
 }
 
@@ -108,14 +121,12 @@ impl SplitLayout {
         }
     }
 
-    /// This layout with the word arrays of `lengths` elements read from textures where
-    /// they are in one chunk and fit a texture of at most `max_rows` rows.
-    pub fn with_word_textures(mut self, lengths: [usize; 5], max_rows: u32) -> Self {
+    /// This layout with the arrays of `lengths` elements read from textures where they
+    /// are in one chunk and their words fit a texture of at most `max_rows` rows.
+    pub fn with_textures(mut self, lengths: [usize; 5], max_rows: u32) -> Self {
         self.textures = std::array::from_fn(|k| {
-            let words = lengths[k] as u64 * ARRAYS[k].stride / 4;
-            !ARRAYS[k].word.0.is_empty()
-                && self.arrays[k].1 == 1
-                && words <= WORD_TEXTURE_WIDTH as u64 * max_rows as u64
+            let words = lengths[k].max(1) as u64 * ARRAYS[k].stride / 4;
+            self.arrays[k].1 == 1 && words <= WORD_TEXTURE_WIDTH as u64 * max_rows as u64
         });
         self
     }
@@ -131,9 +142,10 @@ impl SplitLayout {
         ]
     }
 
-    /// Rows of array `k`'s word texture for `bytes` of data (at least one).
-    pub fn texture_rows(bytes: usize) -> u32 {
-        ((bytes as u64 / 4).div_ceil(WORD_TEXTURE_WIDTH as u64) as u32).max(1)
+    /// Rows of a texture [`WORD_TEXTURE_WIDTH`] wide of `texel` bytes per texel for
+    /// `bytes` of data (at least one).
+    pub fn texture_rows(bytes: usize, texel: usize) -> u32 {
+        ((bytes as u64 / texel as u64).div_ceil(WORD_TEXTURE_WIDTH as u64) as u32).max(1)
     }
 
     /// Every array in one binding (what naga validates and the reconstruction stage uses).
@@ -153,6 +165,9 @@ impl SplitLayout {
 
     /// The binding numbers of array `k`'s chunks.
     pub fn bindings(&self, k: usize) -> Vec<u32> {
+        if self.textures[k] {
+            return Vec::new();
+        }
         let before: u32 = self.arrays[..k].iter().map(|a| a.1 - 1).sum();
         let mut out = vec![ARRAYS[k].binding];
         out.extend((1..self.arrays[k].1).map(|c| EXTRA_BINDINGS + before + c - 1));
@@ -223,15 +238,19 @@ impl SplitLayout {
                 );
                 f
             };
-            let _ = writeln!(
-                s,
-                "fn {}(i: u32) -> {} {{\n{}}}",
-                a.loader,
-                a.ty,
-                element(&format!("return {}{{c}}[j];", a.name))
-            );
+            if self.textures[k] {
+                let _ = writeln!(s, "{}", self.texture_loader(k));
+            } else {
+                let _ = writeln!(
+                    s,
+                    "fn {}(i: u32) -> {} {{\n{}}}",
+                    a.loader,
+                    a.ty,
+                    element(&format!("return {}{{c}}[j];", a.name))
+                );
+            }
             let (word_loader, view) = a.word;
-            if words && self.textures[k] {
+            if words && self.textures[k] && !word_loader.is_empty() {
                 let _ = writeln!(
                     s,
                     "@group(0) @binding({}) var {view}_texture: texture_2d<u32>;\n\
@@ -263,6 +282,31 @@ impl SplitLayout {
             }
         }
         s
+    }
+
+    /// Array `k`'s element texture and its loader, which builds the element from its
+    /// texels.
+    fn texture_loader(&self, k: usize) -> String {
+        let a = &ARRAYS[k];
+        let name = a.name;
+        let texels = a.stride / 16;
+        let mut f = format!(
+            "@group(0) @binding({}) var {name}_texels: texture_2d<u32>;\n\
+             fn {}(i: u32) -> {} {{\n    let t = i * {texels}u;\n",
+            ELEMENT_TEXTURE_BINDINGS + k as u32,
+            a.loader,
+            a.ty,
+        );
+        for c in 0..texels {
+            let _ = writeln!(
+                f,
+                "    let t{c} = textureLoad({name}_texels, vec2<u32>((t + {c}u) & {}u, (t + {c}u) >> {}u), 0);",
+                WORD_TEXTURE_WIDTH - 1,
+                WORD_TEXTURE_WIDTH.trailing_zeros()
+            );
+        }
+        let _ = write!(f, "    return {};\n}}", a.from_texels);
+        f
     }
 
     /// Cut an array's bytes into its chunks (each at least one element long).
@@ -323,26 +367,32 @@ mod tests {
     }
 
     #[test]
-    fn word_textures_take_the_word_arrays_in_one_chunk_that_fit() {
+    fn textures_take_the_arrays_in_one_chunk_that_fit() {
         let lengths = [1000, 1000, 1000, 0, 500];
-        let l = SplitLayout::new(lengths, 128 << 20).with_word_textures(lengths, 16384);
-        assert_eq!(l.textures, [false, true, false, false, true]);
-        assert!(l.view_bindings(1).is_empty() && l.view_bindings(4).is_empty());
-        assert_eq!(l.all_bindings(true), l.all_bindings(false));
+        let l = SplitLayout::new(lengths, 128 << 20).with_textures(lengths, 16384);
+        assert_eq!(l.textures, [true; 5]);
+        assert!(l.all_bindings(true).is_empty(), "no storage bindings");
         let w = l.wgsl(true);
         assert!(w.contains("@binding(201) var triangle_words_texture: texture_2d<u32>;"));
         assert!(w.contains("@binding(204) var packed_node_words_texture: texture_2d<u32>;"));
         assert!(w.contains("let w = i * 12u + k;") && w.contains("w & 4095u, w >> 12u"));
-        assert!(!w.contains("var<storage, read> triangle_words"));
-        // 1000 triangles of 12 words: 3 rows; too many rows for the texture: a view.
-        assert_eq!(SplitLayout::texture_rows(1000 * 48), 3);
-        let small = SplitLayout::new(lengths, 128 << 20).with_word_textures(lengths, 2);
-        assert_eq!(small.textures, [false, false, false, false, true]);
-        // A split array keeps its views (the triangles in five chunks), one in one chunk
-        // (4M packed nodes in 128 MiB) does not.
+        assert!(w.contains("@binding(211) var triangles_texels: texture_2d<u32>;"));
+        assert!(w.contains("let t2 = textureLoad(triangles_texels"));
+        assert!(!w.contains("var<storage"));
+        assert!(!l.wgsl(false).contains("triangle_words"));
+        // 1000 triangles of 12 words: 3 rows of words, 1 of texels.
+        assert_eq!(SplitLayout::texture_rows(1000 * 48, 4), 3);
+        assert_eq!(SplitLayout::texture_rows(1000 * 48, 16), 1);
+        // Too many rows for the texture: storage (12,000 words > 4096 x 2).
+        let small = SplitLayout::new(lengths, 128 << 20).with_textures(lengths, 2);
+        assert_eq!(small.textures, [true, false, true, true, true]);
+        assert_eq!(small.view_bindings(1), vec![16]);
+        // A split array stays in storage (the triangles in five chunks), one in one
+        // chunk (4M packed nodes in 128 MiB) does not.
         let big = [8_000_000, 10_000_000, 10_000_000, 0, 4_000_000];
-        let split = SplitLayout::new(big, 128 << 20).with_word_textures(big, 1 << 20);
-        assert_eq!(split.textures, [false, false, false, false, true]);
+        let split = SplitLayout::new(big, 128 << 20).with_textures(big, 1 << 20);
+        assert_eq!(split.textures, [false, false, false, true, true]);
         assert_eq!(split.view_bindings(1).len(), 5);
+        assert_eq!(split.bindings(1).len(), 5);
     }
 }

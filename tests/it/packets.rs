@@ -167,23 +167,14 @@ fn row_packets_match_the_cpu_twin_and_the_per_lane_walk() {
     }
 }
 
-/// The row packets read the words of packed nodes and triangles from textures or from
-/// storage buffers (`GpuContext::with_word_textures`, on by default only where lavapipe
-/// loads storage lane by lane): the same loads, so the same images and ray counts, on
-/// the quads (one mesh), flat rows (example.toml) and the rows' ray tree (a mirror floor
-/// at depth 3).
+/// The trace stage reads the geometry arrays from textures or from storage buffers
+/// (`GpuContext::with_geometry_textures`, on by default only where lavapipe loads storage
+/// lane by lane): the same values, so the same images and ray counts, on the row
+/// packets' quads (one mesh), flat rows (example.toml) and ray tree (a mirror floor at
+/// depth 3), and on lanes walking the top level alone.
 #[test]
-fn word_textures_give_the_same_images() {
+fn geometry_textures_give_the_same_images() {
     let Some(gpu) = common::gpu() else { return };
-    if !gpu.packets() {
-        common::skip(&format!(
-            "word textures: {} has no row packets",
-            gpu.info.name
-        ));
-        return;
-    }
-    let textures = GpuContext::new().unwrap().with_word_textures(true);
-    let views = GpuContext::new().unwrap().with_word_textures(false);
     let mut example = common::scene("scenes/example.toml");
     example.image.width = 41;
     example.image.height = 27;
@@ -193,11 +184,28 @@ fn word_textures_give_the_same_images() {
         tile_size: 16,
         batch_spp: 2,
     };
-    for (name, scene) in [
-        ("one mesh", scene(FLOORS[1].1)),
-        ("example", example),
-        ("mirror floor", mirror),
-    ] {
+    let contexts = |packets: bool| {
+        let ctx = || {
+            let c = GpuContext::new().unwrap();
+            if packets { c } else { c.without_packets() }
+        };
+        (
+            ctx().with_geometry_textures(true),
+            ctx().with_geometry_textures(false),
+        )
+    };
+    let mut cases = vec![("example, lanes alone", example.clone(), contexts(false))];
+    if gpu.packets() {
+        cases.push(("one mesh", scene(FLOORS[1].1), contexts(true)));
+        cases.push(("example", example, contexts(true)));
+        cases.push(("mirror floor", mirror, contexts(true)));
+    } else {
+        common::skip(&format!(
+            "geometry textures in row packets: {} has none",
+            gpu.info.name
+        ));
+    }
+    for (name, scene, (textures, storage)) in cases {
         let run = |ctx: &GpuContext| {
             let (film, stats, _) = render_scene(
                 &scene,
@@ -209,7 +217,7 @@ fn word_textures_give_the_same_images() {
             (film.radiance(), stats.rays)
         };
         let (a, a_rays) = run(&textures);
-        let (b, b_rays) = run(&views);
+        let (b, b_rays) = run(&storage);
         assert!(a == b, "{name}: the images differ");
         assert_eq!(a_rays, b_rays, "{name}");
         assert!(a.iter().any(|p| p[0] > 0.05), "{name}: a black image");

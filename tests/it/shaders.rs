@@ -13,10 +13,10 @@ fn every_stage_validates() {
         }
     }
     // The row packets reading their words from textures.
-    let textured = split.with_word_textures([1; 5], 1);
+    let textured = split.with_textures([1; 5], 1);
     assert!(textured.textures.contains(&true));
     if let Err(e) = strahl::gpu::shaders::TRACE_STAGE.validate_from(&textured, true, None) {
-        panic!("word textures: {e}");
+        panic!("geometry textures: {e}");
     }
 }
 
