@@ -4,11 +4,10 @@
 // Twin: src/cpu/trace.rs. Shared modules are prepended by src/gpu/shaders.rs.
 
 // Bindings 0 (params) and 1 (tile) are declared by shared/uniforms.wgsl.
-// Bindings 2 (nodes), 3 (triangles), 4 (shading), 5 (vertices) and 15 (packed nodes) are
-// declared by src/gpu/split.rs with their `*_at` loaders: a buffer larger than one
-// binding is split over several.
-@group(0) @binding(6) var<storage, read> objects: array<Object>;
-@group(0) @binding(7) var<storage, read> materials: array<Material>;
+// Bindings 2 (nodes), 3 (triangles), 4 (shading), 5 (vertices), 15 (packed nodes), 6
+// (objects), 7 (materials), 10 (texels) and 9 (texture table) are declared by src/gpu/split.rs with their
+// `*_at` loaders: a buffer larger than one binding is split over several, and where
+// lavapipe loads storage buffers lane by lane they are textures.
 @group(0) @binding(8) var<storage, read> lights: array<Light>;
 // The same lights as a uniform buffer, where there are at most LIGHT_TABLE_SIZE of them
 // (LIGHT_TABLE). The loops over the lights read light i in every lane at once: llvmpipe
@@ -24,8 +23,6 @@ fn light_at(i: u32) -> Light {
     }
     return lights[i];
 }
-@group(0) @binding(9) var<storage, read> textures: array<TextureInfo>;
-@group(0) @binding(10) var<storage, read> texels: array<u32>;
 @group(0) @binding(11) var<storage, read_write> samples: array<Sample>;
 // Rays traced: shadow, secondary (the host knows the camera rays: one per sample).
 @group(0) @binding(12) var<storage, read_write> counters: array<atomic<u32>, 2>;
@@ -143,7 +140,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
             continue;
         }
         let s = surface_cone(ray, hit, task.cone);
-        let mat = materials[s.material];
+        let mat = material_at(s.material);
         if AOVS && task.depth == 0u {
             let albedo = surface_albedo(s, mat);
             primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
@@ -184,7 +181,7 @@ fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
             color += task.weight * params.background;
         }
         let s = surface_cone(ray, hit_or_stand_in(hit), task.cone);
-        let mat = materials[s.material];
+        let mat = material_at(s.material);
         if AOVS && found && task.depth == 0u {
             let albedo = surface_albedo(s, mat);
             primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
@@ -222,7 +219,7 @@ fn hit_or_stand_in(hit: Hit) -> Hit {
 fn primary_at(ray: Ray, hit: Hit) -> Primary {
     let found = hit.object != NO_HIT;
     let s = surface_at(ray, hit_or_stand_in(hit));
-    let mat = materials[s.material];
+    let mat = material_at(s.material);
     return Primary(s, mat, found, 1.0 - mat.reflectivity - mat.transparency);
 }
 

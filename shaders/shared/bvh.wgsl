@@ -68,13 +68,13 @@ fn cross_surface(result: ptr<function, Trace>, shadow: bool, material: u32, hit:
         (*result).transmittance = 0.0;
         return true;
     }
-    (*result).transmittance *= materials[material].transparency;
+    (*result).transmittance *= material_at(material).transparency;
     return (*result).transmittance == 0.0;
 }
 
 // Test an analytic object; returns true when a shadow ray is fully blocked.
 fn visit_analytic(index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, result: ptr<function, Trace>) -> bool {
-    return cross_analytic(objects[index], index, origin, dir, shadow, result);
+    return cross_analytic(object_at(index), index, origin, dir, shadow, result);
 }
 
 // `visit_analytic` for an object already loaded (`obj`, at `index`).
@@ -257,7 +257,7 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
     if !TWO_LEVEL {
         // One mesh in world space: straight into its BVH, never back out.
         blas_sp = 0u;
-        index = objects[0].root;
+        index = object_at(0).root;
     }
     loop {
         let node = node_at(index);
@@ -300,7 +300,7 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
         } else {
             // A top-level leaf holds one object.
             let k = node.left_first;
-            let obj = objects[k];
+            let obj = object_at(k);
             if obj.kind == OBJECT_MESH {
                 o = to_object_point(obj, origin);
                 d = to_object_vector(obj, dir);

@@ -105,7 +105,7 @@ fn normal_mapped(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, 
 fn bump_normal(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, mat: Material) -> vec3<f32> {
     // Height differences per texel (central differences, heights from 0 to 1): the
     // gradient is in byte units.
-    let g = bilinear_gradient(textures[mat.bump], uv) * (0.5 / 255.0);
+    let g = bilinear_gradient(texture_at(mat.bump), uv) * (0.5 / 255.0);
     let hu = g.x;
     let hv = g.y;
     let t = dpdu - n * dot(n, dpdu);
@@ -128,7 +128,7 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
     // Without TWO_LEVEL the only object is a mesh in world space (identity transform).
     var obj: Object;
     if TWO_LEVEL {
-        obj = objects[hit.object];
+        obj = object_at(hit.object);
     }
     var s: Surface;
     s.position = ray.origin + hit.t * ray.dir;
@@ -202,7 +202,7 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
         ns = normalize(to_world_normal(obj, ns_obj));
     }
     if TEXTURES || BUMP {
-        let mat = materials[s.material];
+        let mat = material_at(s.material);
         var tu = dpdu;
         var tv = dpdv;
         if TWO_LEVEL {

@@ -34,7 +34,7 @@ fn texel(info: TextureInfo, x: i32, y: i32) -> vec4<f32> {
     let h = i32(info.height);
     let xi = wrap_index(x, w);
     let yi = wrap_index(y, h);
-    let c = unpack4x8unorm(texels[info.offset + u32(yi * w + xi)]);
+    let c = unpack4x8unorm(texel_at(info.offset + u32(yi * w + xi)));
     if (info.flags & TEXTURE_SRGB) != 0u {
         return vec4<f32>(srgb_to_linear(c.rgb), c.a);
     }
@@ -71,7 +71,7 @@ fn gradient_texel(info: TextureInfo, x: i32, y: i32) -> vec2<f32> {
     let w = i32(info.width);
     let xi = wrap_index(x, w);
     let yi = wrap_index(y, i32(info.height));
-    let word = bitcast<i32>(texels[info.offset + u32(yi * w + xi)]);
+    let word = bitcast<i32>(texel_at(info.offset + u32(yi * w + xi)));
     return vec2<f32>(f32((word << 16u) >> 16u), f32(word >> 16u));
 }
 
@@ -99,7 +99,7 @@ fn mip_level(info: TextureInfo, level: u32) -> TextureInfo {
 // bilinear in the full-size image for MATERIAL_BILINEAR materials and textures without
 // mip levels.
 fn sample_filtered(index: u32, uv: vec2<f32>, lod: f32, material_flags: u32) -> vec4<f32> {
-    let info = textures[index];
+    let info = texture_at(index);
     // The level to read and the weight of the one after it (0: that level alone).
     var level = info;
     var f = 0.0;

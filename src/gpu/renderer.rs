@@ -98,7 +98,7 @@ impl<'a> GpuRenderer<'a> {
             let rows = device.limits().max_texture_dimension_2d;
             split = split.with_textures(SplitLayout::lengths(buffers), rows);
         }
-        let storage_bindings = 11 + split.all_bindings(packets).len() as u32;
+        let storage_bindings = 7 + split.all_bindings(packets).len() as u32;
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
         if storage_bindings > allowed {
             return Err(Error::Gpu(format!(
@@ -112,6 +112,10 @@ impl<'a> GpuRenderer<'a> {
             non_empty(&buffers.shading),
             non_empty(&buffers.vertices),
             non_empty(&buffers.packed_nodes),
+            non_empty(&buffers.objects),
+            non_empty(&buffers.materials),
+            non_empty(&buffers.texels),
+            non_empty(&buffers.textures),
         ];
         let mut geometry: Vec<(u32, wgpu::Buffer)> = Vec::new();
         for (k, bytes) in geometry_bytes.iter().enumerate() {
@@ -133,7 +137,10 @@ impl<'a> GpuRenderer<'a> {
         let mut geometry_textures: Vec<(u32, wgpu::TextureView)> = Vec::new();
         for k in (0..split::ARRAYS.len()).filter(|&k| split.textures[k]) {
             let bytes = &geometry_bytes[k];
-            let element = (split::ELEMENT_TEXTURE_BINDINGS, 16, wgpu::TextureFormat::Rgba32Uint);
+            let element = match SplitLayout::element_texel(k) {
+                4 => (split::ELEMENT_TEXTURE_BINDINGS, 4, wgpu::TextureFormat::R32Uint),
+                _ => (split::ELEMENT_TEXTURE_BINDINGS, 16, wgpu::TextureFormat::Rgba32Uint),
+            };
             let word = (split::TEXTURE_BINDINGS, 4, wgpu::TextureFormat::R32Uint);
             let words = packets && !split::ARRAYS[k].word.0.is_empty();
             for (first, texel, format) in std::iter::once(element).chain(words.then_some(word)) {
@@ -154,14 +161,12 @@ impl<'a> GpuRenderer<'a> {
                 );
             }
         }
-        let objects = storage("objects", &non_empty(&buffers.objects))?;
         // The row packets' flat walks read their object table from a uniform buffer of
         // `FLAT_OBJECTS` (shared/rows.wgsl).
         let flat_objects = packets.then(|| {
             let flat = if frame.features.flat { &buffers.flat_objects[..] } else { &[] };
             uniform_table(device, "flat objects", flat, crate::frame::FLAT_OBJECTS)
         });
-        let materials = storage("materials", &non_empty(&buffers.materials))?;
         let lights = storage("lights", &non_empty(&buffers.lights))?;
         // And as a uniform buffer of `LIGHT_TABLE_SIZE` (trace.wgsl; all zero when there
         // are more lights: the stage then reads `lights`).
@@ -172,8 +177,6 @@ impl<'a> GpuRenderer<'a> {
             lights_in_table,
             crate::frame::LIGHT_TABLE_SIZE,
         );
-        let textures = storage("texture table", &non_empty(&buffers.textures))?;
-        let texels = storage("texels", &non_empty(&buffers.texels))?;
         let sample_table = storage("sample table", &non_empty(&frame.sample_table))?;
 
         let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -290,12 +293,8 @@ impl<'a> GpuRenderer<'a> {
         let mut trace_named: Vec<(&str, &wgpu::Buffer)> = vec![
             ("params_uniform", &params_buffer),
             ("tile_uniform", &tile),
-            ("objects", &objects),
-            ("materials", &materials),
             ("lights", &lights),
             ("light_table", &light_table),
-            ("textures", &textures),
-            ("texels", &texels),
             ("samples", &samples),
             ("counters", &counters),
             ("sample_table", &sample_table),

@@ -30,7 +30,7 @@ pub struct SplitArray {
 }
 
 /// The trace stage's splittable arrays, in this order everywhere.
-pub const ARRAYS: [SplitArray; 5] = [
+pub const ARRAYS: [SplitArray; ARRAY_COUNT] = [
     SplitArray {
         name: "nodes",
         ty: "BvhNode",
@@ -76,7 +76,46 @@ pub const ARRAYS: [SplitArray; 5] = [
         word: ("packed_node_word", "packed_node_words"),
         from_texels: "PackedNode(t0, t1)",
     },
+    SplitArray {
+        name: "objects",
+        ty: "Object",
+        loader: "object_at",
+        binding: 6,
+        stride: 64,
+        word: ("", ""),
+        from_texels: "Object(array<vec4<f32>, 3>(bitcast<vec4<f32>>(t0), bitcast<vec4<f32>>(t1), bitcast<vec4<f32>>(t2)), t3.x, t3.y, t3.z, t3.w)",
+    },
+    SplitArray {
+        name: "materials",
+        ty: "Material",
+        loader: "material_at",
+        binding: 7,
+        stride: 112,
+        word: ("", ""),
+        from_texels: "Material(bitcast<vec3<f32>>(t0.xyz), bitcast<f32>(t0.w), bitcast<vec3<f32>>(t1.xyz), bitcast<f32>(t1.w), bitcast<vec3<f32>>(t2.xyz), bitcast<f32>(t2.w), bitcast<vec2<f32>>(t3.xy), bitcast<f32>(t3.z), bitcast<f32>(t3.w), t4.x, t4.y, t4.z, t4.w, bitcast<vec3<f32>>(t5.xyz), bitcast<f32>(t5.w), bitcast<vec2<f32>>(t6.xy), bitcast<vec2<f32>>(t6.zw))",
+    },
+    SplitArray {
+        name: "texels",
+        ty: "u32",
+        loader: "texel_at",
+        binding: 10,
+        stride: 4,
+        word: ("", ""),
+        from_texels: "t0.x",
+    },
+    SplitArray {
+        name: "textures",
+        ty: "TextureInfo",
+        loader: "texture_at",
+        binding: 9,
+        stride: 32,
+        word: ("", ""),
+        from_texels: "TextureInfo(t0.x, t0.y, t0.z, t0.w, t1.x, t1.y, t1.z, t1.w)",
+    },
 ];
+
+/// How many splittable arrays there are.
+pub const ARRAY_COUNT: usize = 9;
 
 /// The binding of array `k`'s word texture is this plus `k`.
 pub const TEXTURE_BINDINGS: u32 = 200;
@@ -95,19 +134,19 @@ pub const EXTRA_BINDINGS: u32 = 16;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SplitLayout {
     /// Per array of [`ARRAYS`]: (log2 elements per chunk, number of chunks).
-    pub arrays: [(u32, u32); 5],
+    pub arrays: [(u32, u32); ARRAY_COUNT],
     /// Per array: whether it is read from textures (by `textureLoad`) instead of storage
     /// buffers: its elements from an `Rgba32Uint` texture [`WORD_TEXTURE_WIDTH`] wide at
     /// [`ELEMENT_TEXTURE_BINDINGS`] + k, and for the row packets its words from an
     /// `R32Uint` texture as wide at [`TEXTURE_BINDINGS`] + k. Such an array has no
     /// storage binding.
-    pub textures: [bool; 5],
+    pub textures: [bool; ARRAY_COUNT],
 }
 
 impl SplitLayout {
     /// The layout for arrays of `lengths` elements under a binding limit of `max_binding`
     /// bytes.
-    pub fn new(lengths: [usize; 5], max_binding: u64) -> Self {
+    pub fn new(lengths: [usize; ARRAY_COUNT], max_binding: u64) -> Self {
         let arrays = std::array::from_fn(|k| {
             let fit = (max_binding / ARRAYS[k].stride).max(1);
             let shift = 63 - fit.leading_zeros(); // largest power of two that fits
@@ -117,13 +156,13 @@ impl SplitLayout {
         });
         Self {
             arrays,
-            textures: [false; 5],
+            textures: [false; ARRAY_COUNT],
         }
     }
 
     /// This layout with the arrays of `lengths` elements read from textures where they
     /// are in one chunk and their words fit a texture of at most `max_rows` rows.
-    pub fn with_textures(mut self, lengths: [usize; 5], max_rows: u32) -> Self {
+    pub fn with_textures(mut self, lengths: [usize; ARRAY_COUNT], max_rows: u32) -> Self {
         self.textures = std::array::from_fn(|k| {
             let words = lengths[k].max(1) as u64 * ARRAYS[k].stride / 4;
             self.arrays[k].1 == 1 && words <= WORD_TEXTURE_WIDTH as u64 * max_rows as u64
@@ -132,14 +171,24 @@ impl SplitLayout {
     }
 
     /// The element counts of a scene's splittable arrays, in the order of [`ARRAYS`].
-    pub fn lengths(buffers: &crate::buffers::SceneBuffers) -> [usize; 5] {
+    pub fn lengths(buffers: &crate::buffers::SceneBuffers) -> [usize; ARRAY_COUNT] {
         [
             buffers.nodes.len(),
             buffers.triangles.len(),
             buffers.shading.len(),
             buffers.vertices.len(),
             buffers.packed_nodes.len(),
+            buffers.objects.len(),
+            buffers.materials.len(),
+            buffers.texels.len(),
+            buffers.textures.len(),
         ]
+    }
+
+    /// Bytes per texel of the texture array `k`'s elements are read from: `Rgba32Uint`
+    /// texels, or `R32Uint` for an array of words.
+    pub fn element_texel(k: usize) -> u64 {
+        ARRAYS[k].stride.min(16)
     }
 
     /// Rows of a texture [`WORD_TEXTURE_WIDTH`] wide of `texel` bytes per texel for
@@ -150,7 +199,7 @@ impl SplitLayout {
 
     /// Every array in one binding (what naga validates and the reconstruction stage uses).
     pub fn unsplit() -> Self {
-        Self::new([1; 5], u64::MAX)
+        Self::new([1; ARRAY_COUNT], u64::MAX)
     }
 
     /// The layout for a scene's buffers under a binding limit of `max_binding` bytes.
@@ -289,7 +338,7 @@ impl SplitLayout {
     fn texture_loader(&self, k: usize) -> String {
         let a = &ARRAYS[k];
         let name = a.name;
-        let texels = a.stride / 16;
+        let texels = a.stride / Self::element_texel(k);
         let mut f = format!(
             "@group(0) @binding({}) var {name}_texels: texture_2d<u32>;\n\
              fn {}(i: u32) -> {} {{\n    let t = i * {texels}u;\n",
@@ -329,15 +378,18 @@ mod tests {
 
     #[test]
     fn small_scenes_are_not_split() {
-        let l = SplitLayout::new([1000, 1000, 1000, 0, 500], 128 << 20);
+        let l = SplitLayout::new([1000, 1000, 1000, 0, 500, 3, 2, 4096, 1], 128 << 20);
         assert!(!l.is_split());
-        assert_eq!(l.all_bindings(false), vec![2, 3, 4, 5, 15]);
-        assert_eq!(l.all_bindings(true), vec![2, 3, 4, 5, 15, 16, 17]);
+        assert_eq!(l.all_bindings(false), vec![2, 3, 4, 5, 15, 6, 7, 10, 9]);
+        assert_eq!(l.all_bindings(true), vec![2, 3, 4, 5, 15, 6, 7, 10, 9, 16, 17]);
     }
 
     #[test]
     fn ten_million_triangles_split_over_128_mib_bindings() {
-        let l = SplitLayout::new([8_000_000, 10_000_000, 10_000_000, 0, 4_000_000], 128 << 20);
+        let l = SplitLayout::new(
+            [8_000_000, 10_000_000, 10_000_000, 0, 4_000_000, 1, 1, 1, 1],
+            128 << 20,
+        );
         assert!(l.is_split());
         // 48-byte triangles: 2^21 per 96 MiB chunk, five chunks for 10M.
         assert_eq!(l.arrays[1], (21, 5));
@@ -367,10 +419,37 @@ mod tests {
     }
 
     #[test]
+    fn strides_are_the_wgsl_types_sizes() {
+        let source = crate::gpu::shaders::TRACE_STAGE.source_from(&SplitLayout::unsplit(), false, None);
+        let module = naga::front::wgsl::parse_str(&source).unwrap();
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).unwrap();
+        for a in ARRAYS {
+            let (handle, _) = module
+                .types
+                .iter()
+                .find(|(_, t)| t.name.as_deref() == Some(a.ty))
+                .or_else(|| (a.ty == "u32").then(|| module.types.iter().find(|(_, t)| matches!(t.inner, naga::TypeInner::Scalar(naga::Scalar::U32)))).flatten())
+                .unwrap_or_else(|| panic!("no type {}", a.ty));
+            assert_eq!(layouter[handle].size as u64, a.stride, "{}", a.name);
+            let texels = a.stride / SplitLayout::element_texel(k_of(a.name));
+            for c in 0..texels {
+                assert!(a.from_texels.contains(&format!("t{c}")), "{}: texel {c} unused", a.name);
+            }
+            assert!(!a.from_texels.contains(&format!("t{texels}")), "{}", a.name);
+        }
+    }
+
+    /// The index of array `name` in [`ARRAYS`].
+    fn k_of(name: &str) -> usize {
+        ARRAYS.iter().position(|a| a.name == name).unwrap()
+    }
+
+    #[test]
     fn textures_take_the_arrays_in_one_chunk_that_fit() {
-        let lengths = [1000, 1000, 1000, 0, 500];
+        let lengths = [1000, 1000, 1000, 0, 500, 3, 2, 4096, 1];
         let l = SplitLayout::new(lengths, 128 << 20).with_textures(lengths, 16384);
-        assert_eq!(l.textures, [true; 5]);
+        assert_eq!(l.textures, [true; ARRAY_COUNT]);
         assert!(l.all_bindings(true).is_empty(), "no storage bindings");
         let w = l.wgsl(true);
         assert!(w.contains("@binding(201) var triangle_words_texture: texture_2d<u32>;"));
@@ -385,13 +464,13 @@ mod tests {
         assert_eq!(SplitLayout::texture_rows(1000 * 48, 16), 1);
         // Too many rows for the texture: storage (12,000 words > 4096 x 2).
         let small = SplitLayout::new(lengths, 128 << 20).with_textures(lengths, 2);
-        assert_eq!(small.textures, [true, false, true, true, true]);
+        assert_eq!(small.textures, [true, false, true, true, true, true, true, true, true]);
         assert_eq!(small.view_bindings(1), vec![16]);
         // A split array stays in storage (the triangles in five chunks), one in one
         // chunk (4M packed nodes in 128 MiB) does not.
-        let big = [8_000_000, 10_000_000, 10_000_000, 0, 4_000_000];
+        let big = [8_000_000, 10_000_000, 10_000_000, 0, 4_000_000, 1, 1, 1, 1];
         let split = SplitLayout::new(big, 128 << 20).with_textures(big, 1 << 20);
-        assert_eq!(split.textures, [false, false, false, true, true]);
+        assert_eq!(split.textures, [false, false, false, true, true, true, true, true, true]);
         assert_eq!(split.view_bindings(1).len(), 5);
         assert_eq!(split.bindings(1).len(), 5);
     }

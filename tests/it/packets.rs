@@ -170,8 +170,9 @@ fn row_packets_match_the_cpu_twin_and_the_per_lane_walk() {
 /// The trace stage reads the geometry arrays from textures or from storage buffers
 /// (`GpuContext::with_geometry_textures`, on by default only where lavapipe loads storage
 /// lane by lane): the same values, so the same images and ray counts, on the row
-/// packets' quads (one mesh), flat rows (example.toml) and ray tree (a mirror floor at
-/// depth 3), and on lanes walking the top level alone.
+/// packets' quads (one mesh), flat rows (example.toml, bump.toml's textures and bump
+/// maps) and ray tree (a mirror floor at depth 3), and on lanes walking the top level
+/// alone.
 #[test]
 fn geometry_textures_give_the_same_images() {
     let Some(gpu) = common::gpu() else { return };
@@ -194,8 +195,16 @@ fn geometry_textures_give_the_same_images() {
             ctx().with_geometry_textures(false),
         )
     };
-    let mut cases = vec![("example, lanes alone", example.clone(), contexts(false))];
+    // Colour textures and a bump map (the texture table and texels).
+    let mut bump = common::scene("scenes/bump.toml");
+    bump.image.width = 41;
+    bump.image.height = 27;
+    let mut cases = vec![
+        ("example, lanes alone", example.clone(), contexts(false)),
+        ("bump, lanes alone", bump.clone(), contexts(false)),
+    ];
     if gpu.packets() {
+        cases.push(("bump", bump, contexts(true)));
         cases.push(("one mesh", scene(FLOORS[1].1), contexts(true)));
         cases.push(("example", example, contexts(true)));
         cases.push(("mirror floor", mirror, contexts(true)));

@@ -13,7 +13,7 @@ fn every_stage_validates() {
         }
     }
     // The row packets reading their words from textures.
-    let textured = split.with_textures([1; 5], 1);
+    let textured = split.with_textures([1; strahl::gpu::split::ARRAY_COUNT], 1);
     assert!(textured.textures.contains(&true));
     if let Err(e) = strahl::gpu::shaders::TRACE_STAGE.validate_from(&textured, true, None) {
         panic!("geometry textures: {e}");
