@@ -156,7 +156,7 @@ impl Features {
             ray_tree,
             transparent_shadows: params.flags & PARAMS_TRANSPARENT_SHADOWS != 0,
             light_table: buffers.lights.len() <= LIGHT_TABLE_SIZE,
-            film_in_trace: crate::tile::filter_reach(params.filter_radius) == 0,
+            film_in_trace: crate::film::filter_reach(params.filter_radius) == 0,
             aovs: params.flags & PARAMS_AOVS != 0,
             sampler: params.sampler_kind,
             filter: params.filter_kind,

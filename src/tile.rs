@@ -105,10 +105,7 @@ impl Default for RenderOptions {
     }
 }
 
-/// How far (in pixels) the filter reaches beyond a pixel: the trace border of a tile.
-pub fn filter_reach(radius: f32) -> u32 {
-    (radius - 0.5).ceil().max(0.0) as u32
-}
+pub use crate::film::filter_reach;
 
 /// One dispatch pair: a batch of samples over a tile.
 pub fn tile_batch(out: &Window, trace: &Window, sample_first: u32, sample_count: u32) -> Tile {

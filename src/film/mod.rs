@@ -181,3 +181,8 @@ impl Aovs {
         self.depth || self.normal || self.albedo
     }
 }
+
+/// How far (in pixels) the filter reaches beyond a pixel: the trace border of a tile.
+pub fn filter_reach(radius: f32) -> u32 {
+    (radius - 0.5).ceil().max(0.0) as u32
+}

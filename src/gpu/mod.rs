@@ -2,6 +2,7 @@
 //! the WGSL files and the CPU twins).
 
 pub mod disk_cache;
+pub mod geometry;
 pub mod pipeline;
 pub mod reconstruct;
 pub mod renderer;

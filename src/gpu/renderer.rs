@@ -4,7 +4,8 @@
 //! readback.
 
 use super::GpuContext;
-use super::split::{self, SplitLayout};
+use super::geometry::{Geometry, non_empty};
+use super::split::SplitLayout;
 use crate::buffers::SceneBuffers;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
@@ -12,7 +13,6 @@ use crate::tile::{
     DispatchCounts, RenderOptions, TileFilm, TileRenderer, Window, filter_reach, tile_batch,
 };
 use crate::types::*;
-use bytemuck::Pod;
 use wgpu::util::DeviceExt;
 
 /// The device-side scene and the per-tile working buffers.
@@ -106,61 +106,7 @@ impl<'a> GpuRenderer<'a> {
                 max_binding >> 20
             )));
         }
-        let geometry_bytes = [
-            non_empty(&buffers.nodes),
-            non_empty(&buffers.triangles),
-            non_empty(&buffers.shading),
-            non_empty(&buffers.vertices),
-            non_empty(&buffers.packed_nodes),
-            non_empty(&buffers.objects),
-            non_empty(&buffers.materials),
-            non_empty(&buffers.texels),
-            non_empty(&buffers.textures),
-        ];
-        let mut geometry: Vec<(u32, wgpu::Buffer)> = Vec::new();
-        for (k, bytes) in geometry_bytes.iter().enumerate() {
-            let label = split::ARRAYS[k].name;
-            for (chunk, binding) in split.chunks(k, bytes).into_iter().zip(split.bindings(k)) {
-                let data = if chunk.is_empty() {
-                    &bytes[..split::ARRAYS[k].stride as usize]
-                } else {
-                    chunk
-                };
-                geometry.push((binding, storage(label, data)?));
-            }
-        }
-        // The row packets read some arrays a word at a time, through `array<u32>` views
-        // of the same chunks.
-        let mut views: Vec<(u32, usize)> = Vec::new();
-        // The arrays read from textures (`SplitLayout::textures`): their elements, and
-        // for the row packets their words.
-        let mut geometry_textures: Vec<(u32, wgpu::TextureView)> = Vec::new();
-        for k in (0..split::ARRAYS.len()).filter(|&k| split.textures[k]) {
-            let bytes = &geometry_bytes[k];
-            let element = match SplitLayout::element_texel(k) {
-                4 => (split::ELEMENT_TEXTURE_BINDINGS, 4, wgpu::TextureFormat::R32Uint),
-                _ => (split::ELEMENT_TEXTURE_BINDINGS, 16, wgpu::TextureFormat::Rgba32Uint),
-            };
-            let word = (split::TEXTURE_BINDINGS, 4, wgpu::TextureFormat::R32Uint);
-            let words = packets && !split::ARRAYS[k].word.0.is_empty();
-            for (first, texel, format) in std::iter::once(element).chain(words.then_some(word)) {
-                let texture = geometry_texture(ctx, split::ARRAYS[k].name, bytes, texel, format);
-                geometry_textures.push((first + k as u32, texture.create_view(&Default::default())));
-            }
-        }
-        if packets {
-            for k in (0..split::ARRAYS.len()).filter(|&k| !split.view_bindings(k).is_empty()) {
-                let first = split.bindings(k)[0];
-                let at = geometry.iter().position(|g| g.0 == first).expect("bound");
-                views.extend(
-                    split
-                        .view_bindings(k)
-                        .into_iter()
-                        .enumerate()
-                        .map(|(c, b)| (b, at + c)),
-                );
-            }
-        }
+        let geometry = Geometry::upload(ctx, buffers, &split, packets, &storage)?;
         // The row packets' flat walks read their object table from a uniform buffer of
         // `FLAT_OBJECTS` (shared/rows.wgsl).
         let flat_objects = packets.then(|| {
@@ -285,9 +231,7 @@ impl<'a> GpuRenderer<'a> {
         let pipelines = ctx.pipelines(&frame.features, &split)?;
         // By the names the stages give them; the geometry chunks by the numbers split.rs
         // generated their declarations with.
-        let mut generated: Vec<(u32, &wgpu::Buffer)> =
-            geometry.iter().map(|(b, buf)| (*b, buf)).collect();
-        generated.extend(views.iter().map(|&(b, at)| (b, &geometry[at].1)));
+        let generated = geometry.numbered();
         let bind_err =
             |stage: &str, e: String| Error::Gpu(format!("binding the {stage} stage: {e}"));
         let mut trace_named: Vec<(&str, &wgpu::Buffer)> = vec![
@@ -305,8 +249,7 @@ impl<'a> GpuRenderer<'a> {
         if let Some(table) = &flat_objects {
             trace_named.push(("flat_objects", table));
         }
-        let texture_views: Vec<(u32, &wgpu::TextureView)> =
-            geometry_textures.iter().map(|(b, v)| (*b, v)).collect();
+        let texture_views = geometry.texture_views();
         let trace_group = pipelines
             .trace
             .bind_group_with_textures(device, &trace_named, &generated, &texture_views)
@@ -430,50 +373,6 @@ impl<'a> GpuRenderer<'a> {
                     "waiting for the GPU failed (device lost or hung?): {e}"
                 ))
             })
-    }
-}
-
-/// The bytes of a slice, or of one zeroed element when it is empty (bindings must not be
-/// empty).
-/// A texture [`split::WORD_TEXTURE_WIDTH`] texels wide of `format` (`texel` bytes per
-/// texel) holding `bytes`, zero-padded to whole rows.
-fn geometry_texture(
-    ctx: &GpuContext,
-    label: &str,
-    bytes: &[u8],
-    texel: usize,
-    format: wgpu::TextureFormat,
-) -> wgpu::Texture {
-    let width = split::WORD_TEXTURE_WIDTH;
-    let height = SplitLayout::texture_rows(bytes.len(), texel);
-    let mut data = bytes.to_vec();
-    data.resize(width as usize * height as usize * texel, 0);
-    ctx.device.create_texture_with_data(
-        &ctx.queue,
-        &wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        &data,
-    )
-}
-
-fn non_empty<T: Pod + Default>(data: &[T]) -> Vec<u8> {
-    if data.is_empty() {
-        bytemuck::bytes_of(&T::default()).to_vec()
-    } else {
-        bytemuck::cast_slice(data).to_vec()
     }
 }
 

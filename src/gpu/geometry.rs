@@ -1,0 +1,142 @@
+//! The trace stage's geometry arrays on the device, laid out as `split.rs` says: each
+//! array's storage chunks and the row packets' `array<u32>` views of them, or, where
+//! lavapipe loads storage buffers lane by lane, the textures that take their place.
+
+use super::GpuContext;
+use super::split::{self, SplitLayout};
+use crate::buffers::SceneBuffers;
+use crate::error::Result;
+use bytemuck::Pod;
+
+/// The uploaded arrays, by the binding numbers their generated declarations use.
+pub struct Geometry {
+    /// Storage chunks.
+    buffers: Vec<(u32, wgpu::Buffer)>,
+    /// Word views: the view's binding and the index in `buffers` of the chunk it views.
+    views: Vec<(u32, usize)>,
+    /// Textures: elements, and for the row packets words.
+    textures: Vec<(u32, wgpu::TextureView)>,
+}
+
+impl Geometry {
+    /// Upload a scene's arrays as `split` lays them out, the word views or textures too
+    /// where the trace stage takes the row `packets`; `storage` makes one storage buffer
+    /// (checking it against the binding limit).
+    pub fn upload(
+        ctx: &GpuContext,
+        buffers: &SceneBuffers,
+        split: &SplitLayout,
+        packets: bool,
+        storage: &dyn Fn(&str, &[u8]) -> Result<wgpu::Buffer>,
+    ) -> Result<Self> {
+        let bytes = [
+            non_empty(&buffers.nodes),
+            non_empty(&buffers.triangles),
+            non_empty(&buffers.shading),
+            non_empty(&buffers.vertices),
+            non_empty(&buffers.packed_nodes),
+            non_empty(&buffers.objects),
+            non_empty(&buffers.materials),
+            non_empty(&buffers.texels),
+            non_empty(&buffers.textures),
+        ];
+        let mut out = Self {
+            buffers: Vec::new(),
+            views: Vec::new(),
+            textures: Vec::new(),
+        };
+        for (k, bytes) in bytes.iter().enumerate() {
+            let array = &split::ARRAYS[k];
+            for (chunk, binding) in split.chunks(k, bytes).into_iter().zip(split.bindings(k)) {
+                let data = if chunk.is_empty() {
+                    &bytes[..array.stride as usize]
+                } else {
+                    chunk
+                };
+                out.buffers.push((binding, storage(array.name, data)?));
+            }
+            if split.textures[k] {
+                let element = match SplitLayout::element_texel(k) {
+                    4 => (4, wgpu::TextureFormat::R32Uint),
+                    _ => (16, wgpu::TextureFormat::Rgba32Uint),
+                };
+                let elements = texture(ctx, array.name, bytes, element.0, element.1);
+                out.textures.push((
+                    split::ELEMENT_TEXTURE_BINDINGS + k as u32,
+                    elements.create_view(&Default::default()),
+                ));
+                if packets && !array.word.0.is_empty() {
+                    let words = texture(ctx, array.word.1, bytes, 4, wgpu::TextureFormat::R32Uint);
+                    out.textures.push((
+                        split::TEXTURE_BINDINGS + k as u32,
+                        words.create_view(&Default::default()),
+                    ));
+                }
+            } else if packets {
+                // The row packets read some arrays a word at a time, through views of the
+                // same chunks.
+                let first = out.buffers.len() - split.bindings(k).len();
+                let views = split.view_bindings(k).into_iter().enumerate();
+                out.views.extend(views.map(|(c, b)| (b, first + c)));
+            }
+        }
+        Ok(out)
+    }
+
+    /// The storage bindings: chunks and views.
+    pub fn numbered(&self) -> Vec<(u32, &wgpu::Buffer)> {
+        let chunks = self.buffers.iter().map(|(b, buf)| (*b, buf));
+        let views = self.views.iter().map(|&(b, at)| (b, &self.buffers[at].1));
+        chunks.chain(views).collect()
+    }
+
+    /// The texture bindings.
+    pub fn texture_views(&self) -> Vec<(u32, &wgpu::TextureView)> {
+        self.textures.iter().map(|(b, v)| (*b, v)).collect()
+    }
+}
+
+/// A texture [`split::WORD_TEXTURE_WIDTH`] texels wide of `format` (`texel` bytes per
+/// texel) holding `bytes`, zero-padded to whole rows.
+fn texture(
+    ctx: &GpuContext,
+    label: &str,
+    bytes: &[u8],
+    texel: usize,
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    use wgpu::util::DeviceExt;
+    let width = split::WORD_TEXTURE_WIDTH;
+    let height = SplitLayout::texture_rows(bytes.len(), texel);
+    let mut data = bytes.to_vec();
+    data.resize(width as usize * height as usize * texel, 0);
+    ctx.device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &data,
+    )
+}
+
+/// The bytes of a slice, or of one zeroed element when it is empty (bindings must not be
+/// empty).
+pub fn non_empty<T: Pod + Default>(data: &[T]) -> Vec<u8> {
+    if data.is_empty() {
+        bytemuck::bytes_of(&T::default()).to_vec()
+    } else {
+        bytemuck::cast_slice(data).to_vec()
+    }
+}
