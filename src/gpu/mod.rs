@@ -94,9 +94,13 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
     s
 }
 
-/// Whether lavapipe on a driver of this `driver_info` loads a storage buffer lane by lane,
-/// in a loop over the lanes of the row (Mesa 22 and before; Mesa 25 gathers).
-fn storage_lane_by_lane(driver_info: &str) -> bool {
+/// Whether a device of `device_type` with this `driver_info` is lavapipe loading a storage
+/// buffer lane by lane, in a loop over the lanes of the row (a CPU device on Mesa 22 and
+/// before; Mesa 25 gathers). A GPU on the same Mesa is not measured, so not counted.
+fn storage_lane_by_lane(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
+    if device_type != wgpu::DeviceType::Cpu {
+        return false;
+    }
     let version = driver_info.split("Mesa ").nth(1);
     let major = version.and_then(|v| v.split('.').next()?.parse::<u32>().ok());
     major.is_some_and(|m| m <= 22)
@@ -117,17 +121,19 @@ fn switch(name: &str, default: bool) -> bool {
 /// every node, the list was 1.27x faster on 25 dragon instances; on Mesa 25 the per-lane
 /// walk was 1.7x faster (docs/performance.md). `STRAHL_INSTANCE_LISTS=0|1` decides
 /// instead, for measuring.
-pub fn instance_lists_suit(driver_info: &str) -> bool {
-    switch("INSTANCE_LISTS", storage_lane_by_lane(driver_info))
+pub fn instance_lists_suit(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
+    switch("INSTANCE_LISTS", storage_lane_by_lane(device_type, driver_info))
 }
 
 /// Whether the trace stage should read the geometry arrays (BVH nodes, triangles, their
-/// shading data and vertices, packed nodes) from textures (`textureLoad`) instead of
-/// storage buffers on a driver of this `driver_info`: where lavapipe loads a storage
-/// buffer lane by lane (Mesa 22 and before), a texel fetch is one AVX2 gather per word
-/// (docs/performance.md). `STRAHL_GEOMETRY_TEXTURES=0|1` decides instead.
-pub fn geometry_textures_suit(driver_info: &str) -> bool {
-    switch("GEOMETRY_TEXTURES", storage_lane_by_lane(driver_info))
+/// shading data and vertices, packed nodes, objects, materials, the texture table and
+/// texels) from textures (`textureLoad`) instead of storage buffers on a device of
+/// `device_type` with this `driver_info`: where lavapipe loads a storage buffer lane by
+/// lane (Mesa 22 and before), a texel fetch is one AVX2 gather per word, and frames were
+/// 1.0x to 1.66x faster (docs/performance.md). `STRAHL_GEOMETRY_TEXTURES=0|1` decides
+/// instead.
+pub fn geometry_textures_suit(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
+    switch("GEOMETRY_TEXTURES", storage_lane_by_lane(device_type, driver_info))
 }
 
 /// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
@@ -211,8 +217,8 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
-        let instance_lists = instance_lists_suit(&info.driver_info);
-        let geometry_textures = geometry_textures_suit(&info.driver_info);
+        let instance_lists = instance_lists_suit(info.device_type, &info.driver_info);
+        let geometry_textures = geometry_textures_suit(info.device_type, &info.driver_info);
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
         Ok(Self {
@@ -383,17 +389,32 @@ pub fn check_backend_env() -> std::result::Result<(), String> {
 
 #[cfg(test)]
 mod tests {
+    use wgpu::DeviceType::{Cpu, DiscreteGpu, IntegratedGpu};
+
     #[test]
-    fn instance_lists_suit_mesa_22_and_before_only() {
+    fn instance_lists_suit_lavapipe_on_mesa_22_and_before_only() {
         if std::env::var_os("STRAHL_INSTANCE_LISTS").is_some() {
             return; // decided by the variable, not the driver
         }
         use super::instance_lists_suit as suit;
-        assert!(suit("Mesa 22.3.6 (LLVM 15.0.6)"));
-        assert!(suit("Mesa 21.2.6"));
-        assert!(!suit("Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"));
-        assert!(!suit("Mesa 23.1.0"));
-        assert!(!suit("560.35.03"));
-        assert!(!suit(""));
+        assert!(suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"));
+        assert!(suit(Cpu, "Mesa 21.2.6"));
+        assert!(!suit(Cpu, "Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"));
+        assert!(!suit(Cpu, "Mesa 23.1.0"));
+        assert!(!suit(DiscreteGpu, "560.35.03"));
+        assert!(!suit(IntegratedGpu, "Mesa 22.3.6"), "a GPU on Mesa 22");
+        assert!(!suit(Cpu, ""));
+    }
+
+    #[test]
+    fn geometry_textures_suit_lavapipe_on_mesa_22_and_before_only() {
+        if std::env::var_os("STRAHL_GEOMETRY_TEXTURES").is_some() {
+            return; // decided by the variable, not the driver
+        }
+        use super::geometry_textures_suit as suit;
+        assert!(suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"));
+        assert!(!suit(Cpu, "Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"));
+        assert!(!suit(IntegratedGpu, "Mesa 22.3.6"));
+        assert!(!suit(DiscreteGpu, "560.35.03"));
     }
 }
