@@ -192,10 +192,11 @@ fn row_step(ray: Ray, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool
 // where `live`: at each step every lane takes the next ray of its ray tree and the row
 // walks the BVH for them together, then for each light's shadow rays (`shade_row`);
 // lanes whose tree is done ride along dead until the row's trees are all done. Every
-// lane of the row takes part in every walk. Without RAY_TREE the camera ray is the one
-// step, with no task stack and no loop: lavapipe on Mesa 22.3 runs every branch and one
-// more pass of a loop whose exit is at its top, with the lanes masked off, so that the
-// loop's form cost 15% of such frames (docs/performance.md).
+// lane of the row takes part in every walk. lavapipe on Mesa 22.3 runs every branch,
+// and one more pass of a loop whose exit test is at its top, with every lane masked off
+// (docs/performance.md): so the loop tests at its end (1.04x to 1.2x on room, water and
+// reflection), and without RAY_TREE the camera ray is the one step, with no task stack
+// and no loop (1.2x to 1.7x).
 fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
     primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let cone = vec2<f32>(0.0, params.pixel_spread);
@@ -206,9 +207,6 @@ fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
     var count = u32(live);
     var color = vec3<f32>(0.0);
     loop {
-        if !row_any(count != 0u) {
-            break;
-        }
         let has = count != 0u;
         var task = tasks[0];
         if has {
@@ -220,6 +218,9 @@ fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
         color += step.color;
         if step.found {
             push_children(task, ray.dir, step.hit.t, step.s, step.mat, &count);
+        }
+        continuing {
+            break if !row_any(count != 0u);
         }
     }
     return color;
