@@ -63,6 +63,10 @@ pub struct Features {
     pub textures: bool,
     /// Some material has a bump map or a normal map.
     pub bump: bool,
+    /// Some material has a normal map (within `bump`): without, the shader holds no
+    /// normal-map lookup, which lavapipe on Mesa 22 would run for every surface (it runs
+    /// every branch; docs/performance.md).
+    pub normal_maps: bool,
     /// Some material has a specular colour.
     pub specular: bool,
     /// Secondary rays are traced.
@@ -96,6 +100,7 @@ impl Features {
             vertex_attributes: true,
             textures: true,
             bump: true,
+            normal_maps: true,
             specular: true,
             ray_tree: true,
             transparent_shadows: true,
@@ -152,6 +157,7 @@ impl Features {
             vertex_attributes: !buffers.vertices.is_empty(),
             textures,
             bump,
+            normal_maps: m.iter().any(|m| m.normal_map != NO_TEXTURE),
             specular: m.iter().any(|m| m.specular.iter().any(|&c| c > 0.0)),
             ray_tree,
             transparent_shadows: params.flags & PARAMS_TRANSPARENT_SHADOWS != 0,
@@ -175,6 +181,7 @@ impl Features {
             ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
             ("TEXTURES", b(self.textures)),
             ("BUMP", b(self.bump)),
+            ("NORMAL_MAPS", b(self.normal_maps)),
             ("SPECULAR", b(self.specular)),
             ("RAY_TREE", b(self.ray_tree)),
             ("TRANSPARENT_SHADOWS", b(self.transparent_shadows)),

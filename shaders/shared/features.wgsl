@@ -22,6 +22,8 @@ override VERTEX_ATTRIBUTES: bool = true;
 override TEXTURES: bool = true;
 // Some material has a bump map or a normal map.
 override BUMP: bool = true;
+// With BUMP: some material has a normal map (else only bump maps).
+override NORMAL_MAPS: bool = true;
 // Some material has a specular colour.
 override SPECULAR: bool = true;
 // Secondary rays: max_depth > 0 and some material reflects or refracts.

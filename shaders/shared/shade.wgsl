@@ -212,7 +212,7 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
         let tangents = uv_tangents(mat, tu, tv);
         s.uv = uv_transform(mat, s.uv);
         s.lod = footprint_lod(cone, hit.t, ray.dir, ng, tangents.u, tangents.v);
-        if BUMP && mat.normal_map != NO_TEXTURE {
+        if NORMAL_MAPS && mat.normal_map != NO_TEXTURE {
             ns = normal_mapped(ns, s.uv, tangents.u, tangents.v, mat, s.lod);
         }
         if BUMP && mat.bump != NO_TEXTURE {
