@@ -119,11 +119,23 @@ impl ShaderDir {
             texts,
         };
         let split = super::split::SplitLayout::unsplit();
+        // Every pipeline constant the host sets must be an `override` of each stage.
+        let constants = crate::frame::Features::all(0, 0).constants();
         for stage in STAGES {
             for packets in [false, true] {
-                stage
+                let module = stage
                     .validate_from(&split, packets, Some(&out))
                     .map_err(|e| crate::Error::Gpu(format!("shaders in {}: {e}", dir.display())))?;
+                let declared = |name: &str| {
+                    module.overrides.iter().any(|(_, o)| o.name.as_deref() == Some(name))
+                };
+                if let Some((name, _)) = constants.iter().find(|(name, _)| !declared(name)) {
+                    return Err(crate::Error::Gpu(format!(
+                        "shaders in {}: {}: the pipeline constant {name} is not declared (an `override` of shared/features.wgsl)",
+                        dir.display(),
+                        stage.name
+                    )));
+                }
             }
         }
         Ok(out)

@@ -161,6 +161,30 @@ fn load_error(name: &str, spoil: impl Fn(&std::path::Path)) -> String {
 }
 
 #[test]
+fn a_shader_dir_without_a_pipeline_constant_is_refused_by_name() {
+    // Shaders copied before a constant was added, as they were (wgpu would panic at the
+    // pipeline).
+    let e = load_error("shader-dir-constant", |dir| {
+        let path = dir.join("shared/features.wgsl");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let kept: Vec<&str> = text
+            .lines()
+            .filter(|l| !l.starts_with("override NORMAL_MAPS"))
+            .collect();
+        assert!(kept.len() < text.lines().count());
+        std::fs::write(&path, kept.join("\n")).unwrap();
+        let shade = dir.join("shared/shade.wgsl");
+        let text = std::fs::read_to_string(&shade).unwrap();
+        assert!(text.contains("NORMAL_MAPS &&"));
+        std::fs::write(&shade, text.replace("NORMAL_MAPS &&", "BUMP &&")).unwrap();
+    });
+    assert!(
+        e.contains("NORMAL_MAPS") && e.contains("not declared"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_shader_dir_missing_a_module_is_refused_by_name() {
     let e = load_error("shader-dir-missing", |dir| {
         std::fs::remove_file(dir.join("shared/bvh.wgsl")).unwrap()
