@@ -121,18 +121,9 @@ impl StagePipeline {
     ) -> Result<Self, String> {
         let parsed = naga::front::wgsl::parse_str(&source)
             .map_err(|e| format!("{}: {}", stage.name, e.emit_to_string(&source)))?;
-        // A constant the stage does not declare (shaders from an older STRAHL_SHADER_DIR)
-        // would be a wgpu validation error, which panics outside an error scope.
-        for (name, _) in constants {
-            let declared = parsed.overrides.iter().any(|(_, o)| o.name.as_deref() == Some(*name));
-            if !declared {
-                return Err(format!(
-                    "{}: the pipeline constant {name} is not declared in the shader (an `override` of shared/features.wgsl)",
-                    stage.name
-                ));
-            }
-        }
         let bindings = bindings_of(&parsed);
+        // Errors (a constant the stage does not declare, say) come back as values:
+        // outside an error scope wgpu panics on them.
         let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(stage.name),
