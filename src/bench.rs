@@ -221,10 +221,8 @@ fn gpu_renderer<'a>(
     let (w, h) = (p.scene.image.width, p.scene.image.height);
     let mut job = Job::whole(w, h, &p.scene.sampling, options);
     let t = Instant::now();
-    ctx.pipelines(
-        &p.frame.features,
-        &crate::gpu::split::SplitLayout::for_buffers(&p.buffers, ctx.max_binding()),
-    )?;
+    // The renderer's own layout: any other compiles pipelines it never uses.
+    ctx.pipelines(&p.frame.features, &ctx.split_for(&p.buffers))?;
     let pipeline_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let (r, o) = GpuRenderer::new(ctx, &p.buffers, &p.frame, options)?;

@@ -262,6 +262,19 @@ impl GpuContext {
         self.geometry_textures
     }
 
+    /// How a scene's geometry arrays are bound on this device: cut into chunks that fit
+    /// one binding, and in textures where [`Self::geometry_textures`] says so. The
+    /// pipelines are compiled for this layout, so whoever compiles them ahead of a
+    /// renderer (`strahl bench`) must take the same.
+    pub fn split_for(&self, buffers: &crate::buffers::SceneBuffers) -> split::SplitLayout {
+        let split = split::SplitLayout::for_buffers(buffers, self.max_binding());
+        if !self.geometry_textures {
+            return split;
+        }
+        let rows = self.device.limits().max_texture_dimension_2d;
+        split.with_textures(split::SplitLayout::lengths(buffers), rows)
+    }
+
     /// This context with the geometry textures on or off (for comparisons).
     pub fn with_geometry_textures(mut self, on: bool) -> Self {
         self.geometry_textures = on;
@@ -337,6 +350,12 @@ impl GpuContext {
         }
         cache.insert((*features, *split), compiled.clone());
         Ok(compiled)
+    }
+
+    /// How many sets of pipelines this context has compiled (one per scene features and
+    /// layout it was asked for).
+    pub fn compiled_pipelines(&self) -> usize {
+        self.pipelines.lock().expect("not poisoned").len()
     }
 
     /// Largest storage buffer binding, in bytes: the device's limit, or less when

@@ -5,7 +5,6 @@
 
 use super::GpuContext;
 use super::geometry::{Geometry, non_empty};
-use super::split::SplitLayout;
 use crate::buffers::SceneBuffers;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
@@ -93,11 +92,7 @@ impl<'a> GpuRenderer<'a> {
         };
         // The geometry arrays, each cut into chunks that fit one binding.
         let packets = ctx.packets_for(&frame.features);
-        let mut split = SplitLayout::for_buffers(buffers, max_binding);
-        if ctx.geometry_textures() {
-            let rows = device.limits().max_texture_dimension_2d;
-            split = split.with_textures(SplitLayout::lengths(buffers), rows);
-        }
+        let split = ctx.split_for(buffers);
         let storage_bindings = 7 + split.all_bindings(packets).len() as u32;
         let allowed = device.limits().max_storage_buffers_per_shader_stage;
         if storage_bindings > allowed {

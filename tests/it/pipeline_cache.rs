@@ -88,3 +88,38 @@ fn pipelines_are_cached_on_disk_and_a_damaged_file_is_replaced() {
     assert_eq!(render(&third, &scene), plain);
     assert!(unframed(&std::fs::read(cache.path()).unwrap()).is_some());
 }
+
+/// `strahl bench` compiles the pipelines before it opens the renderer, to time them
+/// apart: it must ask for the renderer's own layout (geometry in textures where the
+/// device takes them), or the renderer compiles a second set and the first is wasted.
+#[test]
+fn bench_compiles_the_pipelines_it_renders_with_once() {
+    if common::gpu().is_none() {
+        return;
+    }
+    for textures in [false, true] {
+        let ctx = GpuContext::new()
+            .unwrap()
+            .with_pipeline_cache_in(None)
+            .with_geometry_textures(textures);
+        let options = RenderOptions {
+            tile_size: 32,
+            batch_spp: 1,
+        };
+        let result = strahl::bench::bench(
+            &common::root().join("scenes/lamp.toml"),
+            strahl::bench::BenchBackend::Gpu,
+            Some(&ctx),
+            1,
+            &options,
+            &AccelOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert!(result.frame_s > 0.0);
+        assert_eq!(
+            ctx.compiled_pipelines(),
+            1,
+            "geometry textures {textures}: one set of pipelines"
+        );
+    }
+}
