@@ -161,6 +161,17 @@ pub struct Object {
     pub flags: u32,
 }
 
+/// The world box of an entry of the flat walks' object table (`FlatBox` in
+/// `shaders/shared/types.wgsl`): a ray that does not enter it misses the entry.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct FlatBox {
+    /// Lower corner; `lo[3]` is 1 for an unbounded entry (a plane), which every ray enters.
+    pub lo: [f32; 4],
+    /// Upper corner (`hi[3]` unused).
+    pub hi: [f32; 4],
+}
+
 /// A Phong material with reflection, transparency and textures.
 ///
 /// Must be kept in sync with `Material` in `shaders/shared/types.wgsl`.

@@ -31,6 +31,40 @@ const PACKETS: bool = true;
 // the earlier `object_words` view were 15% of room.toml's camera rays).
 const FLAT_OBJECTS: u32 = 33u;
 @group(0) @binding(99) var<uniform> flat_objects: array<Object, FLAT_OBJECTS>;
+// The world box of each entry (`SceneBuffers::flat_boxes`): the flat walks test an entry
+// only where some ray of the row enters its box. On Mesa 22.3, whose llvmpipe runs every
+// branch (docs/performance.md), a test skipped with an `if` still costs its pass; the
+// walks instead loop over the bits of the entries entered, one pass for each.
+@group(0) @binding(95) var<uniform> flat_boxes: array<FlatBox, FLAT_OBJECTS>;
+
+// Whether a ray (where `live`) enters entry `i`'s box before `t_max`. Twin:
+// `enters_flat` in src/cpu/bvh.rs.
+fn enters_flat(i: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> bool {
+    let b = flat_boxes[i];
+    return live && (b.lo.w != 0.0 || box_entry(b.lo.xyz, b.hi.xyz, o, inv_d, t_max) != T_INF);
+}
+
+// The entries [first, first + n) (n at most 32) whose box this lane's ray enters: bit k
+// for entry first + k.
+fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    var bits = 0u;
+    for (var k = 0u; k < n; k++) {
+        bits |= select(0u, 1u << k, enters_flat(first + k, o, inv_d, t_max, live));
+    }
+    return bits;
+}
+
+// The lowest entry of `bits` (31 when there is none, so that a pass over none reads
+// inside the table).
+fn first_entered(bits: u32) -> u32 {
+    return min(firstTrailingBit(bits), 31u);
+}
+
+// `entered_flat` for a lane's four rays: the entries any of them enters.
+fn entered_flat4(first: u32, n: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    return entered_flat(first, n, r.o0, inv0, t_max.x, live.x) | entered_flat(first, n, r.o1, inv1, t_max.y, live.y)
+        | entered_flat(first, n, r.o2, inv2, t_max.z, live.z) | entered_flat(first, n, r.o3, inv3, t_max.w, live.w);
+}
 
 // Or and sum over the row's 8 lanes, from broadcasts of fixed lanes (register extracts
 // on llvmpipe, where subgroupOr and subgroupAdd are loops over the lanes: 5% slower).
@@ -182,12 +216,26 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     var a2 = Trace(no_hit(r.t_max.z), 1.0);
     var a3 = Trace(no_hit(r.t_max.w), 1.0);
     var live = r.live;
-    for (var i = 0u; i < params.flat_analytic; i++) {
-        let obj = flat_objects[i];
-        live.x = live.x && !cross_analytic(obj, obj.root, r.o0, r.d0, shadow, &a0);
-        live.y = live.y && !cross_analytic(obj, obj.root, r.o1, r.d1, shadow, &a1);
-        live.z = live.z && !cross_analytic(obj, obj.root, r.o2, r.d2, shadow, &a2);
-        live.w = live.w && !cross_analytic(obj, obj.root, r.o3, r.d3, shadow, &a3);
+    let inv0 = safe_inverse(r.d0);
+    let inv1 = safe_inverse(r.d1);
+    let inv2 = safe_inverse(r.d2);
+    let inv3 = safe_inverse(r.d3);
+    // The analytic objects some ray of the row enters, one pass each (at least one: the
+    // loop's exit test is at its end, see `trace_radiance_row`).
+    var bits = row_or(entered_flat4(0u, params.flat_analytic, r, inv0, inv1, inv2, inv3, r.t_max, live));
+    loop {
+        if bits != 0u {
+            let i = first_entered(bits);
+            let obj = flat_objects[i];
+            live.x = live.x && !cross_analytic(obj, obj.root, r.o0, r.d0, shadow, &a0);
+            live.y = live.y && !cross_analytic(obj, obj.root, r.o1, r.d1, shadow, &a1);
+            live.z = live.z && !cross_analytic(obj, obj.root, r.o2, r.d2, shadow, &a2);
+            live.w = live.w && !cross_analytic(obj, obj.root, r.o3, r.d3, shadow, &a3);
+        }
+        bits &= bits - 1u;
+        continuing {
+            break if bits == 0u;
+        }
     }
     if !PACKED_NODES {
         return Trace4(a0, a1, a2, a3);
@@ -199,24 +247,33 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
         let m = traverse_packet4(w.root, NO_MATERIAL, Rays4(r.o0, r.d0, r.o1, r.d1, r.o2, r.d2, r.o3, r.d3, t_max, live), shadow);
         return Trace4(join_flat(a0, m.a, w.flags), join_flat(a1, m.b, w.flags), join_flat(a2, m.c, w.flags), join_flat(a3, m.d, w.flags));
     }
-    for (var i = params.flat_analytic; i < params.flat_analytic + params.flat_meshes; i++) {
-        let obj = flat_objects[i];
-        let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
-        let o0 = to_object_point(obj, r.o0);
-        let o1 = to_object_point(obj, r.o1);
-        let o2 = to_object_point(obj, r.o2);
-        let o3 = to_object_point(obj, r.o3);
-        let d0 = to_object_vector(obj, r.d0);
-        let d1 = to_object_vector(obj, r.d1);
-        let d2 = to_object_vector(obj, r.d2);
-        let d3 = to_object_vector(obj, r.d3);
-        let m = traverse_packet4(obj.root, obj.material, Rays4(o0, d0, o1, d1, o2, d2, o3, d3, t_max, live), shadow);
-        a0 = join_flat(a0, m.a, obj.flags);
-        a1 = join_flat(a1, m.b, obj.flags);
-        a2 = join_flat(a2, m.c, obj.flags);
-        a3 = join_flat(a3, m.d, obj.flags);
-        if shadow {
-            live = live & vec4<bool>(a0.transmittance != 0.0, a1.transmittance != 0.0, a2.transmittance != 0.0, a3.transmittance != 0.0);
+    // The meshes some ray of the row enters before its nearest hit so far.
+    let t_hit = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
+    var meshes = row_or(entered_flat4(params.flat_analytic, params.flat_meshes, r, inv0, inv1, inv2, inv3, t_hit, live));
+    loop {
+        if meshes != 0u {
+            let obj = flat_objects[params.flat_analytic + first_entered(meshes)];
+            let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
+            let o0 = to_object_point(obj, r.o0);
+            let o1 = to_object_point(obj, r.o1);
+            let o2 = to_object_point(obj, r.o2);
+            let o3 = to_object_point(obj, r.o3);
+            let d0 = to_object_vector(obj, r.d0);
+            let d1 = to_object_vector(obj, r.d1);
+            let d2 = to_object_vector(obj, r.d2);
+            let d3 = to_object_vector(obj, r.d3);
+            let m = traverse_packet4(obj.root, obj.material, Rays4(o0, d0, o1, d1, o2, d2, o3, d3, t_max, live), shadow);
+            a0 = join_flat(a0, m.a, obj.flags);
+            a1 = join_flat(a1, m.b, obj.flags);
+            a2 = join_flat(a2, m.c, obj.flags);
+            a3 = join_flat(a3, m.d, obj.flags);
+            if shadow {
+                live = live & vec4<bool>(a0.transmittance != 0.0, a1.transmittance != 0.0, a2.transmittance != 0.0, a3.transmittance != 0.0);
+            }
+        }
+        meshes &= meshes - 1u;
+        continuing {
+            break if meshes == 0u;
         }
     }
     return Trace4(a0, a1, a2, a3);
@@ -278,9 +335,19 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
 fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
     var a = Trace(no_hit(t_max), 1.0);
     var alive = live;
-    for (var i = 0u; i < params.flat_analytic; i++) {
-        let obj = flat_objects[i];
-        alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
+    let inv_d = safe_inverse(d);
+    // The analytic objects some ray of the row enters, one pass each (at least one: the
+    // loop's exit test is at its end, see `trace_radiance_row`).
+    var bits = row_or(entered_flat(0u, params.flat_analytic, o, inv_d, t_max, alive));
+    loop {
+        if bits != 0u {
+            let obj = flat_objects[first_entered(bits)];
+            alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
+        }
+        bits &= bits - 1u;
+        continuing {
+            break if bits == 0u;
+        }
     }
     if !PACKED_NODES {
         return a;
@@ -290,11 +357,19 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
         let w = flat_objects[params.flat_analytic];
         return join_flat(a, traverse_packet1(w.root, NO_MATERIAL, o, d, a.hit.t, alive, shadow), w.flags);
     }
-    for (var i = params.flat_analytic; i < params.flat_analytic + params.flat_meshes; i++) {
-        let obj = flat_objects[i];
-        let m = traverse_packet1(obj.root, obj.material, to_object_point(obj, o), to_object_vector(obj, d), a.hit.t, alive, shadow);
-        a = join_flat(a, m, obj.flags);
-        alive = alive && !(shadow && a.transmittance == 0.0);
+    // The meshes some ray of the row enters before its nearest hit so far.
+    var meshes = row_or(entered_flat(params.flat_analytic, params.flat_meshes, o, inv_d, a.hit.t, alive));
+    loop {
+        if meshes != 0u {
+            let obj = flat_objects[params.flat_analytic + first_entered(meshes)];
+            let m = traverse_packet1(obj.root, obj.material, to_object_point(obj, o), to_object_vector(obj, d), a.hit.t, alive, shadow);
+            a = join_flat(a, m, obj.flags);
+            alive = alive && !(shadow && a.transmittance == 0.0);
+        }
+        meshes &= meshes - 1u;
+        continuing {
+            break if meshes == 0u;
+        }
     }
     return a;
 }

@@ -72,6 +72,14 @@ struct Object {
     flags: u32,
 }
 
+// The world box of an entry of the flat walks' object table (shared/rows.wgsl): `lo.w`
+// is 1 for an unbounded entry (a plane), which every ray enters. Twin: `FlatBox` in
+// src/types.rs.
+struct FlatBox {
+    lo: vec4<f32>,
+    hi: vec4<f32>,
+}
+
 // Must be kept in sync with `Material` in src/types.rs.
 struct Material {
     ambient: vec3<f32>,

@@ -4,10 +4,16 @@
 //! instances) after them, each mesh with its BVH in the packed layout.
 
 use super::SceneBuffers;
-use crate::types::{OBJECT_MESH, Object, PACKED_LEAF, PACKED_NONE, PackedNode};
+use crate::bvh::Aabb;
+use crate::types::{FlatBox, OBJECT_MESH, Object, PACKED_LEAF, PACKED_NONE, PackedNode};
 
-/// The most analytic objects a flat scene may have: each ray tests every one of them.
+/// The most analytic objects a flat scene may have: the row walks test those whose box
+/// some ray of the row enters, found as the bits of one word.
 pub const FLAT_MAX_ANALYTIC: usize = 32;
+
+/// The most meshes a flat scene may have (the world mesh and instances), for the same
+/// reason.
+pub const FLAT_MAX_MESHES: usize = 32;
 
 /// Objects a flat scene has at most (analytic ones and meshes): the size of the row
 /// packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/rows.wgsl).
@@ -16,7 +22,28 @@ pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + 1;
 /// Whether a scene with these objects may be listed in the flat table.
 pub fn fits(objects: &[Object]) -> bool {
     let analytic = objects.iter().filter(|o| o.kind != OBJECT_MESH).count();
-    !objects.is_empty() && objects.len() <= FLAT_OBJECTS && analytic <= FLAT_MAX_ANALYTIC
+    !objects.is_empty()
+        && objects.len() <= FLAT_OBJECTS
+        && analytic <= FLAT_MAX_ANALYTIC
+        && objects.len() - analytic <= FLAT_MAX_MESHES
+}
+
+/// The flat table's box of an object whose world box is `bounds` (`None`: unbounded),
+/// grown a little so that no ray that reaches the object in its own space is culled by
+/// the rounding of the world-space test.
+pub fn flat_box(bounds: Option<Aabb>) -> FlatBox {
+    let Some(b) = bounds else {
+        return FlatBox {
+            lo: [0.0, 0.0, 0.0, 1.0],
+            hi: [0.0; 4],
+        };
+    };
+    let pad = 1e-4 * (b.max - b.min).max_element() + 1e-5 * b.min.abs().max(b.max.abs()).max_element();
+    let (lo, hi) = (b.min - pad, b.max + pad);
+    FlatBox {
+        lo: [lo.x, lo.y, lo.z, 0.0],
+        hi: [hi.x, hi.y, hi.z, 0.0],
+    }
 }
 
 /// Append the packed BVH `packed` (its root first, references relative to it) to `all`,
@@ -34,37 +61,49 @@ pub fn append_packed(all: &mut Vec<PackedNode>, packed: Vec<PackedNode>) -> u32 
     base
 }
 
-/// The table of `objects` (as placed in the object buffer): the analytic objects in
-/// their order, then the meshes in theirs. An analytic entry keeps its object's fields,
-/// with `root` the object's index; a mesh entry has `root` its packed root
-/// (`packed_roots[index]`) and `flags` the object's index. Returns the table and its
-/// number of analytic entries; `None` when the objects do not [`fits`] or a mesh has no
-/// packed BVH.
-pub fn table(objects: &[Object], packed_roots: &[u32]) -> Option<(Vec<Object>, u32)> {
+/// A scene's flat table ([`table`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FlatTable {
+    /// The entries: analytic objects, then meshes.
+    pub objects: Vec<Object>,
+    /// Each entry's world box ([`flat_box`]).
+    pub boxes: Vec<FlatBox>,
+    /// Analytic entries at the start.
+    pub analytic: u32,
+}
+
+/// The table of `objects` (as placed in the object buffer, each with its world box in
+/// `bounds`): the analytic objects in their order, then the meshes in theirs. An
+/// analytic entry keeps its object's fields, with `root` the object's index; a mesh
+/// entry has `root` its packed root (`packed_roots[index]`) and `flags` the object's
+/// index. `None` when the objects do not [`fits`] or a mesh has no packed BVH.
+pub fn table(objects: &[Object], bounds: &[Option<Aabb>], packed_roots: &[u32]) -> Option<FlatTable> {
     if !fits(objects) {
         return None;
     }
-    let mut table = Vec::with_capacity(objects.len());
+    let mut t = FlatTable::default();
     for (i, o) in objects.iter().enumerate() {
         if o.kind != OBJECT_MESH {
-            table.push(Object { root: i as u32, ..*o });
+            t.objects.push(Object { root: i as u32, ..*o });
+            t.boxes.push(flat_box(bounds[i]));
         }
     }
-    let analytic = table.len() as u32;
+    t.analytic = t.objects.len() as u32;
     for (i, o) in objects.iter().enumerate() {
         if o.kind == OBJECT_MESH {
             let root = packed_roots[i];
             if root == PACKED_NONE {
                 return None;
             }
-            table.push(Object {
+            t.objects.push(Object {
                 root,
                 flags: i as u32,
                 ..*o
             });
+            t.boxes.push(flat_box(bounds[i]));
         }
     }
-    Some((table, analytic))
+    Some(t)
 }
 
 /// The packed BVHs of a scene's meshes and its flat table.
@@ -74,20 +113,20 @@ pub struct PackedMeshes {
     /// The world mesh's packed root (0 where there is one).
     pub world_root: u32,
     /// The flat table ([`table`]), empty where the scene is not flat.
-    pub table: Vec<Object>,
-    /// Analytic entries at the start of the table.
-    pub analytic: u32,
+    pub table: FlatTable,
 }
 
 /// Pack the meshes of `buffers` (its nodes and objects placed): the world mesh's BVH
 /// (`world`, of the BVHs whose nodes are `ranges`) when its coordinates fit half floats,
 /// and in a scene with instances that fits the flat table every instanced mesh's too
-/// (`object_blas`: each object's BVH); then the flat table.
+/// (`object_blas`: each object's BVH); then the flat table (`bounds`: each object's
+/// world box).
 pub fn pack_meshes(
     buffers: &SceneBuffers,
     ranges: &[std::ops::Range<usize>],
     world: Option<usize>,
     object_blas: &[Option<usize>],
+    bounds: &[Option<Aabb>],
 ) -> PackedMeshes {
     let pack = |b: usize| {
         let range = ranges[b].clone();
@@ -117,12 +156,10 @@ pub fn pack_meshes(
         .iter()
         .map(|b| b.map_or(PACKED_NONE, |b| root_of[b]))
         .collect();
-    let (table, analytic) = table(&buffers.objects, &roots).unwrap_or_default();
     PackedMeshes {
         nodes,
         world_root,
-        table,
-        analytic,
+        table: table(&buffers.objects, bounds, &roots).unwrap_or_default(),
     }
 }
 
@@ -130,6 +167,7 @@ pub fn pack_meshes(
 mod tests {
     use super::*;
     use crate::types::OBJECT_SPHERE;
+    use glam::Vec3;
 
     fn node(refs: [u32; 2]) -> PackedNode {
         PackedNode {
@@ -163,14 +201,32 @@ mod tests {
             ..Default::default()
         };
         let objects = [mesh(5), sphere, mesh(6), sphere];
-        let (t, analytic) = table(&objects, &[0, PACKED_NONE, 40, PACKED_NONE]).unwrap();
-        assert_eq!(analytic, 2);
-        assert_eq!((t[0].root, t[0].flags, t[1].root), (1, 1, 3));
-        assert_eq!((t[2].root, t[2].flags, t[2].material), (0, 0, 5));
-        assert_eq!((t[3].root, t[3].flags, t[3].material), (40, 2, 6));
-        assert!(table(&objects, &[0, PACKED_NONE, PACKED_NONE, PACKED_NONE]).is_none());
+        let unit = |x: f32| {
+            Some(Aabb {
+                min: Vec3::splat(x),
+                max: Vec3::splat(x + 1.0),
+            })
+        };
+        let bounds = [unit(0.0), unit(1.0), unit(2.0), None];
+        let t = table(&objects, &bounds, &[0, PACKED_NONE, 40, PACKED_NONE]).unwrap();
+        let o = &t.objects;
+        assert_eq!(t.analytic, 2);
+        assert_eq!((o[0].root, o[0].flags, o[1].root), (1, 1, 3));
+        assert_eq!((o[2].root, o[2].flags, o[2].material), (0, 0, 5));
+        assert_eq!((o[3].root, o[3].flags, o[3].material), (40, 2, 6));
+        // Each entry's box is its object's, a little larger; unbounded ones are marked.
+        let b = t.boxes.iter().map(|b| (b.lo, b.hi)).collect::<Vec<_>>();
+        assert!(b[0].0[0] < 1.0 && b[0].0[0] > 0.999 && b[0].1[0] > 2.0 && b[0].1[0] < 2.001);
+        assert_eq!((b[0].0[3], b[1].0[3]), (0.0, 1.0));
+        assert!(b[2].0[0] < 0.0 && b[3].0[0] < 2.0 && b[3].1[0] > 3.0);
+        let no_bounds = [None; 4];
+        assert!(table(&objects, &no_bounds, &[0, PACKED_NONE, PACKED_NONE, PACKED_NONE]).is_none());
         let many = vec![sphere; FLAT_MAX_ANALYTIC + 1];
-        assert!(table(&many, &vec![PACKED_NONE; many.len()]).is_none());
-        assert!(table(&[], &[]).is_none());
+        assert!(table(&many, &vec![None; many.len()], &vec![PACKED_NONE; many.len()]).is_none());
+        let meshes = vec![mesh(1); FLAT_MAX_MESHES + 1];
+        let roots = vec![0; meshes.len()];
+        assert!(table(&meshes, &vec![None; meshes.len()], &roots).is_none());
+        assert!(table(&meshes[1..], &vec![None; meshes.len() - 1], &roots[1..]).is_some());
+        assert!(table(&[], &[], &[]).is_none());
     }
 }

@@ -95,6 +95,8 @@ pub struct SceneBuffers {
     pub flat_objects: Vec<Object>,
     /// Analytic entries at the start of `flat_objects` (the meshes follow them).
     pub flat_analytic: u32,
+    /// The world box of each entry of `flat_objects`.
+    pub flat_boxes: Vec<FlatBox>,
     /// Nodes of the top-level BVH (zero when it is empty).
     pub tlas_size: u32,
     /// First unbounded object.
@@ -265,9 +267,17 @@ impl SceneBuffers {
             .map(|&k| object_blas[bounded[k as usize]])
             .chain(unbounded.iter().map(|&i| object_blas[i]))
             .collect();
-        let packed = flat::pack_meshes(&out, &ranges, world_blas, &object_blas);
+        let bounds: Vec<Option<Aabb>> = tlas
+            .indices
+            .iter()
+            .map(|&k| objects[bounded[k as usize]].1)
+            .chain(unbounded.iter().map(|_| None))
+            .collect();
+        let packed = flat::pack_meshes(&out, &ranges, world_blas, &object_blas, &bounds);
         (out.packed_nodes, out.packed_root) = (packed.nodes, packed.world_root);
-        (out.flat_objects, out.flat_analytic) = (packed.table, packed.analytic);
+        let table = packed.table;
+        (out.flat_objects, out.flat_boxes) = (table.objects, table.boxes);
+        out.flat_analytic = table.analytic;
 
         out.pack_materials(scene);
         out.lights = scene.lights.iter().map(pack_light).collect();

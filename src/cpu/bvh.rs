@@ -423,11 +423,20 @@ fn traverse_packed_with(
     result
 }
 
+/// Whether a ray enters a flat table entry's box (`SceneBuffers::flat_boxes`) before
+/// `t_max`; every ray enters an unbounded one. Twin of `enters_flat` in
+/// `shaders/shared/rows.wgsl`.
+fn enters_flat(b: &crate::types::FlatBox, origin: Vec3, inv_d: Vec3, t_max: f32) -> bool {
+    let (lo, hi) = (Vec3::from_slice(&b.lo[..3]), Vec3::from_slice(&b.hi[..3]));
+    b.lo[3] != 0.0 || box_entry(lo, hi, origin, inv_d, t_max) != T_INF
+}
+
 /// [`traverse`] for a flat scene (`Features::flat`: few objects, listed in
-/// `SceneBuffers::flat_objects`): every analytic object in the table's order, then each
-/// mesh's packed BVH (the ray in the mesh's space) up to the nearest hit so far, joined
-/// as [`join_flat`] says. Twin of the row packets' `traverse_flat1` and `traverse_flat4`
-/// in `shaders/shared/rows.wgsl`.
+/// `SceneBuffers::flat_objects`): every analytic object in the table's order whose box
+/// the ray enters, then each mesh's packed BVH (the ray in the mesh's space) whose box
+/// it enters before the nearest hit so far, joined as [`join_flat`] says. Twin of the
+/// row packets' `traverse_flat1` and `traverse_flat4` in `shaders/shared/rows.wgsl`
+/// (which test an entry when some ray of the row enters its box: the same hits).
 pub fn traverse_flat(
     scene: &SceneView,
     origin: Vec3,
@@ -441,7 +450,12 @@ pub fn traverse_flat(
         transmittance: 1.0,
     };
     let (analytic, meshes) = scene.flat_objects.split_at(p.flat_analytic as usize);
-    for obj in analytic {
+    let (analytic_boxes, mesh_boxes) = scene.flat_boxes.split_at(analytic.len());
+    let inv_d = safe_inverse(dir);
+    for (obj, b) in analytic.iter().zip(analytic_boxes) {
+        if !enters_flat(b, origin, inv_d, result.hit.t) {
+            continue;
+        }
         if visit_analytic(scene, obj.root, origin, dir, shadow, &mut result) {
             return result;
         }
@@ -464,7 +478,10 @@ pub fn traverse_flat(
         );
         return join_flat(result, m, w.flags);
     }
-    for obj in &meshes[..p.flat_meshes as usize] {
+    for (obj, b) in meshes[..p.flat_meshes as usize].iter().zip(mesh_boxes) {
+        if !enters_flat(b, origin, inv_d, result.hit.t) {
+            continue;
+        }
         let (o, d) = (to_object_point(obj, origin), to_object_vector(obj, dir));
         let mesh = (obj.root, obj.material);
         let m = traverse_packed_with(scene, mesh, o, d, result.hit.t, shadow, &mut stack);

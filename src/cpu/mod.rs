@@ -61,6 +61,8 @@ pub struct SceneView<'a> {
     pub packed_nodes: &'a [crate::types::PackedNode],
     /// The flat walks' object table (`SceneBuffers::flat_objects`).
     pub flat_objects: &'a [Object],
+    /// The world box of each entry of `flat_objects`.
+    pub flat_boxes: &'a [crate::types::FlatBox],
     /// The packed BVH widened to f32, made on first use ([`SceneView::decoded_nodes`]):
     /// only one-mesh scenes and the flat walk's tests walk it.
     decoded: std::sync::OnceLock<Vec<bvh::DecodedNode>>,
@@ -103,6 +105,7 @@ impl<'a> SceneView<'a> {
             features: frame.features,
             packed_nodes: &buffers.packed_nodes,
             flat_objects: &buffers.flat_objects,
+            flat_boxes: &buffers.flat_boxes,
             decoded: std::sync::OnceLock::new(),
             traversal,
             mesh_ranges,

@@ -105,8 +105,17 @@ impl<'a> GpuRenderer<'a> {
         // The row packets' flat walks read their object table from a uniform buffer of
         // `FLAT_OBJECTS` (shared/rows.wgsl).
         let flat_objects = packets.then(|| {
-            let flat = if frame.features.flat { &buffers.flat_objects[..] } else { &[] };
-            uniform_table(device, "flat objects", flat, crate::frame::FLAT_OBJECTS)
+            let flat = frame.features.flat;
+            let (objects, boxes) = if flat {
+                (&buffers.flat_objects[..], &buffers.flat_boxes[..])
+            } else {
+                (&[][..], &[][..])
+            };
+            let n = crate::frame::FLAT_OBJECTS;
+            (
+                uniform_table(device, "flat objects", objects, n),
+                uniform_table(device, "flat boxes", boxes, n),
+            )
         });
         let lights = storage("lights", &non_empty(&buffers.lights))?;
         // And as a uniform buffer of `LIGHT_TABLE_SIZE` (trace.wgsl; all zero when there
@@ -241,8 +250,9 @@ impl<'a> GpuRenderer<'a> {
             ("film", &film),
             ("aov_film", &aov_film),
         ];
-        if let Some(table) = &flat_objects {
-            trace_named.push(("flat_objects", table));
+        if let Some((objects, boxes)) = &flat_objects {
+            trace_named.push(("flat_objects", objects));
+            trace_named.push(("flat_boxes", boxes));
         }
         let texture_views = geometry.texture_views();
         let trace_group = pipelines

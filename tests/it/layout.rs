@@ -40,6 +40,7 @@ fn pod_structs_match_naga_layouts() {
         fields!(TriangleShading: vertex0, vertex1, vertex2, pad0),
         fields!(Vertex: normal, u, v, pad0, pad1, pad2),
         fields!(Object: world_to_object, kind, material, root, flags),
+        fields!(FlatBox: lo, hi),
         fields!(Material: ambient, shininess, diffuse, reflectivity, specular, transparency, uv_scale, ior, bump_strength, texture, bump, normal_map, flags, emission, normal_scale, uv_offset, uv_rotation),
         fields!(Light: position, kind, color, falloff, direction, cos_inner, cos_outer, pad0, pad1, pad2),
         fields!(TextureInfo: offset, width, height, flags, levels, pad0, pad1, pad2),
