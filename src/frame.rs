@@ -6,7 +6,7 @@ use crate::film::SamplingSettings;
 use crate::scene::Scene;
 use crate::types::{PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params};
 
-pub use crate::buffers::{FLAT_MAX_ANALYTIC, FLAT_OBJECTS};
+pub use crate::buffers::{FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
 
 /// Lights a scene has at most for the trace stage to read them from a uniform buffer
 /// (`LIGHT_TABLE_SIZE` in shaders/trace.wgsl: 16 KiB, the least uniform block size
@@ -38,8 +38,8 @@ pub struct Features {
     pub two_level: bool,
     /// Traverse the world mesh's packed BVH (without `two_level`, or with `flat`).
     pub packed_nodes: bool,
-    /// With `two_level`: at most [`FLAT_OBJECTS`] objects, of them at most
-    /// [`FLAT_MAX_ANALYTIC`] analytic, every mesh (the world mesh and any instances left
+    /// With `two_level`: at most [`FLAT_MAX_ANALYTIC`] analytic objects and
+    /// [`FLAT_MAX_MESHES`] meshes ([`FLAT_OBJECTS`] in all), every mesh (the world mesh and any instances left
     /// after baking) with a packed BVH, so that a ray tests a list of the analytic
     /// objects and walks each mesh's packed BVH instead of the top-level BVH
     /// (`SceneBuffers::flat_objects`).

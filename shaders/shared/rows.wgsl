@@ -29,7 +29,7 @@ const PACKETS: bool = true;
 // lane-invariant offset with one scalar load per word, where a storage buffer costs a
 // loop over the lanes per word (Mesa 22.3's `emit_load_mem`; the two loads per object of
 // the earlier `object_words` view were 15% of room.toml's camera rays).
-const FLAT_OBJECTS: u32 = 33u;
+const FLAT_OBJECTS: u32 = 128u;
 @group(0) @binding(99) var<uniform> flat_objects: array<Object, FLAT_OBJECTS>;
 // The world box of each entry (`SceneBuffers::flat_boxes`): the flat walks test an entry
 // only where some ray of the row enters its box. On Mesa 22.3, whose llvmpipe runs every
@@ -60,10 +60,27 @@ fn first_entered(bits: u32) -> u32 {
     return min(firstTrailingBit(bits), 31u);
 }
 
+// The flat table's meshes this lane's ray enters, 32 to a `word`.
+fn entered_meshes(word: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    let first = 32u * word;
+    return entered_flat(params.flat_analytic + first, min(params.flat_meshes - first, 32u), o, inv_d, t_max, live);
+}
+
+// The number of 32-mesh words of the flat table.
+fn mesh_words() -> u32 {
+    return (params.flat_meshes + 31u) / 32u;
+}
+
 // `entered_flat` for a lane's four rays: the entries any of them enters.
 fn entered_flat4(first: u32, n: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
     return entered_flat(first, n, r.o0, inv0, t_max.x, live.x) | entered_flat(first, n, r.o1, inv1, t_max.y, live.y)
         | entered_flat(first, n, r.o2, inv2, t_max.z, live.z) | entered_flat(first, n, r.o3, inv3, t_max.w, live.w);
+}
+
+// `entered_meshes` for a lane's four rays.
+fn entered_meshes4(word: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    let first = params.flat_analytic + 32u * word;
+    return entered_flat4(first, min(params.flat_meshes - 32u * word, 32u), r, inv0, inv1, inv2, inv3, t_max, live);
 }
 
 // Or and sum over the row's 8 lanes, from broadcasts of fixed lanes (register extracts
@@ -247,12 +264,13 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
         let m = traverse_packet4(w.root, NO_MATERIAL, Rays4(r.o0, r.d0, r.o1, r.d1, r.o2, r.d2, r.o3, r.d3, t_max, live), shadow);
         return Trace4(join_flat(a0, m.a, w.flags), join_flat(a1, m.b, w.flags), join_flat(a2, m.c, w.flags), join_flat(a3, m.d, w.flags));
     }
-    // The meshes some ray of the row enters before its nearest hit so far.
-    let t_hit = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
-    var meshes = row_or(entered_flat4(params.flat_analytic, params.flat_meshes, r, inv0, inv1, inv2, inv3, t_hit, live));
+    // The meshes some ray of the row enters before its nearest hit so far, a word of 32
+    // at a time (as in `traverse_flat1`).
+    var word = 0u;
+    var meshes = row_or(entered_meshes4(0u, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
     loop {
         if meshes != 0u {
-            let obj = flat_objects[params.flat_analytic + first_entered(meshes)];
+            let obj = flat_objects[params.flat_analytic + 32u * word + first_entered(meshes)];
             let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
             let o0 = to_object_point(obj, r.o0);
             let o1 = to_object_point(obj, r.o1);
@@ -272,6 +290,13 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
             }
         }
         meshes &= meshes - 1u;
+        loop {
+            if meshes != 0u || word + 1u >= mesh_words() {
+                break;
+            }
+            word += 1u;
+            meshes = row_or(entered_meshes4(word, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+        }
         continuing {
             break if meshes == 0u;
         }
@@ -357,16 +382,25 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
         let w = flat_objects[params.flat_analytic];
         return join_flat(a, traverse_packet1(w.root, NO_MATERIAL, o, d, a.hit.t, alive, shadow), w.flags);
     }
-    // The meshes some ray of the row enters before its nearest hit so far.
-    var meshes = row_or(entered_flat(params.flat_analytic, params.flat_meshes, o, inv_d, a.hit.t, alive));
+    // The meshes some ray of the row enters before its nearest hit so far, one word of
+    // 32 at a time, each found as the walk reaches its word.
+    var word = 0u;
+    var meshes = row_or(entered_meshes(0u, o, inv_d, a.hit.t, alive));
     loop {
         if meshes != 0u {
-            let obj = flat_objects[params.flat_analytic + first_entered(meshes)];
+            let obj = flat_objects[params.flat_analytic + 32u * word + first_entered(meshes)];
             let m = traverse_packet1(obj.root, obj.material, to_object_point(obj, o), to_object_vector(obj, d), a.hit.t, alive, shadow);
             a = join_flat(a, m, obj.flags);
             alive = alive && !(shadow && a.transmittance == 0.0);
         }
         meshes &= meshes - 1u;
+        loop {
+            if meshes != 0u || word + 1u >= mesh_words() {
+                break;
+            }
+            word += 1u;
+            meshes = row_or(entered_meshes(word, o, inv_d, a.hit.t, alive));
+        }
         continuing {
             break if meshes == 0u;
         }

@@ -11,13 +11,13 @@ use crate::types::{FlatBox, OBJECT_MESH, Object, PACKED_LEAF, PACKED_NONE, Packe
 /// some ray of the row enters, found as the bits of one word.
 pub const FLAT_MAX_ANALYTIC: usize = 32;
 
-/// The most meshes a flat scene may have (the world mesh and instances), for the same
-/// reason.
-pub const FLAT_MAX_MESHES: usize = 32;
+/// The most meshes a flat scene may have (the world mesh and instances): the row walks
+/// find the meshes entered a word of 32 at a time, and a ray tests every box.
+pub const FLAT_MAX_MESHES: usize = 96;
 
 /// Objects a flat scene has at most (analytic ones and meshes): the size of the row
 /// packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/rows.wgsl).
-pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + 1;
+pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + FLAT_MAX_MESHES;
 
 /// Whether a scene with these objects may be listed in the flat table.
 pub fn fits(objects: &[Object]) -> bool {

@@ -10,7 +10,7 @@ use glam::{Mat4, Vec3};
 use std::time::Instant;
 
 pub mod flat;
-pub use flat::{FLAT_MAX_ANALYTIC, FLAT_OBJECTS};
+pub use flat::{FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
 
 /// Build settings of the two levels.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -311,9 +311,14 @@ fn instances_that_stay_instances_take_the_packets_and_match() {
         assert_eq!(packets_and_flat(&no_lists, &scene), (false, true));
         compare(&format!("kept-instances-{depth}"), &scene, &lists, &lanes);
     }
-    // More objects than the flat table holds: the top-level walk.
-    let scene = scene(0, &torus_instances(strahl::frame::FLAT_OBJECTS));
-    assert_eq!(packets_and_flat(&lists, &scene), (false, false));
+    // More meshes than one word of the row walks' bits (the meshes entered are found a
+    // word of 32 at a time), with a ray tree: still flat, the same image.
+    let wide = scene(2, &torus_instances(40));
+    assert_eq!(packets_and_flat(&lists, &wide), (true, true));
+    compare("kept-instances-40", &wide, &lists, &lanes);
+    // More meshes than the flat table holds: the top-level walk.
+    let many = scene(0, &torus_instances(strahl::frame::FLAT_MAX_MESHES));
+    assert_eq!(packets_and_flat(&lists, &many), (false, false));
 }
 
 /// Analytic objects only (no world mesh): the packet walk has no BVH to walk.
