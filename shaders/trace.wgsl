@@ -315,12 +315,58 @@ fn primary_color(p: Primary, local: vec3<f32>) -> vec3<f32> {
 fn trace_quad(ray0: Ray, ray1: Ray, ray2: Ray, ray3: Ray, live: vec4<bool>) -> Quad {
     let rays = Rays4(ray0.origin, ray0.dir, ray1.origin, ray1.dir, ray2.origin, ray2.dir, ray3.origin, ray3.dir, vec4<f32>(T_INF), live);
     let t = traverse_row4(rays, false);
-    let p0 = primary_quad(ray0, t.a.hit, 0u);
-    let p1 = primary_quad(ray1, t.b.hit, 1u);
-    let p2 = primary_quad(ray2, t.c.hit, 2u);
-    let p3 = primary_quad(ray3, t.d.hit, 3u);
-    let c = shade_quad(primary_shaded(p0, ray0), primary_shaded(p1, ray1), primary_shaded(p2, ray2), primary_shaded(p3, ray3));
+    // The four surfaces and their local colours one at a time, in a loop the driver does
+    // not unroll (`opaque`), so that it compiles the surface and texture code once, not
+    // four times (Mesa 25's lavapipe took 5.5 s instead of 1.1 s for a flat scene with
+    // four inlined copies; docs/performance.md). The ray and hit of pass k are picked by
+    // `select`, and its results kept by a branch per pixel: an array indexed by k would
+    // be lowered to a chain of branches at every access.
+    var p0: Primary;
+    var p1: Primary;
+    var p2: Primary;
+    var p3: Primary;
+    var k0: mat2x3<f32>;
+    var k1: mat2x3<f32>;
+    var k2: mat2x3<f32>;
+    var k3: mat2x3<f32>;
+    var k = 0u;
+    loop {
+        let ray = Ray(pick3(k, ray0.origin, ray1.origin, ray2.origin, ray3.origin), pick3(k, ray0.dir, ray1.dir, ray2.dir, ray3.dir));
+        let p = primary_quad(ray, pick_hit(k, t.a.hit, t.b.hit, t.c.hit, t.d.hit), k);
+        let colors = local_colors(primary_shaded(p, ray));
+        if k == 0u {
+            p0 = p;
+            k0 = colors;
+        } else if k == 1u {
+            p1 = p;
+            k1 = colors;
+        } else if k == 2u {
+            p2 = p;
+            k2 = colors;
+        } else {
+            p3 = p;
+            k3 = colors;
+        }
+        k += 1u;
+        // The exit test at the end (see `trace_radiance_row`).
+        continuing {
+            break if k >= opaque(4u);
+        }
+    }
+    let c = shade_quad(primary_shaded(p0, ray0), primary_shaded(p1, ray1), primary_shaded(p2, ray2), primary_shaded(p3, ray3), k0, k1, k2, k3);
     return Quad(primary_color(p0, c.a), primary_color(p1, c.b), primary_color(p2, c.c), primary_color(p3, c.d));
+}
+
+// `a`, `b`, `c` or `d` as `k` is 0, 1, 2 or 3.
+fn pick3(k: u32, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    return select(select(select(d, c, k == 2u), b, k == 1u), a, k == 0u);
+}
+
+// `pick3` for hits.
+fn pick_hit(k: u32, a: Hit, b: Hit, c: Hit, d: Hit) -> Hit {
+    let t = pick3(k, vec3<f32>(a.t, a.u, a.v), vec3<f32>(b.t, b.u, b.v), vec3<f32>(c.t, c.u, c.v), vec3<f32>(d.t, d.u, d.v));
+    let ids = select(select(select(vec3<u32>(d.object, d.prim, d.part), vec3<u32>(c.object, c.prim, c.part), k == 2u), vec3<u32>(b.object, b.prim, b.part), k == 1u), vec3<u32>(a.object, a.prim, a.part), k == 0u);
+    return Hit(t.x, t.y, t.z, ids.x, ids.y, ids.z);
 }
 
 // A pixel of the trace window (`id`) and whether it lies inside it.

@@ -367,13 +367,10 @@ fn shaded_term(p: Shaded, diffuse: vec3<f32>, r: LightRay, t: Trace) -> vec3<f32
     return light_term(p.s, p.dir, p.mat, diffuse, r, t.transmittance);
 }
 
-// `shade_local` for a lane's four surfaces (with PACKETS): each light's four shadow rays
-// in one walk of the row, which every lane takes part in.
-fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded) -> Quad {
-    let k0 = local_colors(p0);
-    let k1 = local_colors(p1);
-    let k2 = local_colors(p2);
-    let k3 = local_colors(p3);
+// `shade_local` for a lane's four surfaces (with PACKETS), whose `local_colors` are
+// `k0` to `k3`: each light's four shadow rays in one walk of the row, which every lane
+// takes part in.
+fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded, k0: mat2x3<f32>, k1: mat2x3<f32>, k2: mat2x3<f32>, k3: mat2x3<f32>) -> Quad {
     var color = Quad(k0[0], k1[0], k2[0], k3[0]);
     let q0 = offset_origin(p0.s.position, p0.s.geo_normal, p0.s.magnitude);
     let q1 = offset_origin(p1.s.position, p1.s.geo_normal, p1.s.magnitude);
