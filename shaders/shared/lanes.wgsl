@@ -1,6 +1,7 @@
 // Each lane walks the BVH alone: the form of this module wherever the row packets of
 // shared/rows.wgsl are not used (no subgroups of exactly 8 lanes, a GL adapter, scenes
-// with mesh instances or more than 32 analytic objects). Twin: src/cpu/bvh.rs.
+// over the flat table's limits: more than 32 analytic objects or 96 meshes). Twin:
+// src/cpu/bvh.rs.
 
 const PACKETS: bool = false;
 

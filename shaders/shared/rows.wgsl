@@ -9,7 +9,7 @@
 //
 // This module replaces shared/lanes.wgsl (each lane walks alone) where the host chose
 // it (src/gpu/mod.rs: subgroups of exactly 8 lanes; the scene one mesh in world space,
-// or flat: the world mesh and at most 32 analytic objects). One mesh without a ray tree:
+// or flat: at most 32 analytic objects and 96 meshes). One mesh without a ray tree:
 // each lane traces four pixels, so that a row's walk serves 32 rays (`traverse_row4`).
 // Otherwise each lane traces one pixel and its ray tree (`traverse_row1`). Its contract:
 // every call of `traverse_row4` or `traverse_row1` is made by all 8 lanes of the
