@@ -349,14 +349,29 @@ fn scenes_over_the_flat_limit_walk_the_top_level() {
     let Some((gpu, lanes)) = contexts() else {
         return;
     };
-    let mut extra = String::new();
-    for k in 0..strahl::frame::FLAT_MAX_ANALYTIC {
-        let x = -2.0 + 0.13 * k as f32;
-        extra.push_str(&format!(
-            "\n[[objects]]\ntype = \"sphere\"\ncenter = [{x}, 2.2, 0.0]\nradius = 0.06\nmaterial = \"torus\"\n"
-        ));
-    }
-    let scene = scene(0, &extra);
+    let spheres = |n: usize| {
+        let mut extra = String::new();
+        for k in 0..n {
+            let x = -2.0 + 0.13 * k as f32;
+            extra.push_str(&format!(
+                "\n[[objects]]\ntype = \"sphere\"\ncenter = [{x}, 2.2, 0.0]\nradius = 0.06\nmaterial = \"torus\"\n"
+            ));
+        }
+        extra
+    };
+    // Exactly as many analytic objects as the flat walks' word of bits holds (bit 31
+    // set): still flat, the same image, with the ray tree.
+    let base = SceneBuffers::build(&scene(0, ""), &AccelOptions::default()).unwrap();
+    let full = strahl::frame::FLAT_MAX_ANALYTIC - base.flat_analytic as usize;
+    let scene_full = scene(2, &spheres(full));
+    let buffers = SceneBuffers::build(&scene_full, &AccelOptions::default()).unwrap();
+    assert_eq!(
+        buffers.flat_analytic as usize,
+        strahl::frame::FLAT_MAX_ANALYTIC
+    );
+    assert_eq!(packets_and_flat(gpu, &scene_full), (true, true));
+    compare("full-word", &scene_full, gpu, &lanes);
+    let scene = scene(0, &spheres(strahl::frame::FLAT_MAX_ANALYTIC));
     assert_eq!(packets_and_flat(gpu, &scene), (false, false));
     compare("over-the-limit", &scene, gpu, &lanes);
 }
