@@ -39,10 +39,10 @@ pub struct Features {
     /// Traverse the world mesh's packed BVH (without `two_level`, or with `flat`).
     pub packed_nodes: bool,
     /// With `two_level`: at most [`FLAT_MAX_ANALYTIC`] analytic objects and
-    /// [`FLAT_MAX_MESHES`] meshes ([`FLAT_OBJECTS`] in all), every mesh (the world mesh and any instances left
-    /// after baking) with a packed BVH, so that a ray tests a list of the analytic
-    /// objects and walks each mesh's packed BVH instead of the top-level BVH
-    /// (`SceneBuffers::flat_objects`).
+    /// [`FLAT_MAX_MESHES`] meshes ([`FLAT_OBJECTS`] in all), every mesh (the world mesh
+    /// and any instances left after baking) with a packed BVH, so that a ray tests the
+    /// analytic objects whose boxes it enters and walks the packed BVH of each mesh it
+    /// enters instead of the top-level BVH (`SceneBuffers::flat_objects`).
     pub flat: bool,
     /// With `flat`: some mesh is an instance (not baked), so that the flat walks move
     /// each mesh's rays into its space; without, the one mesh is the world mesh, walked
