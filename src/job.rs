@@ -57,8 +57,9 @@ impl BackendChoice {
 }
 
 /// Whether `--backend auto` renders on the CPU twin although an adapter opened: on a CPU
-/// adapter (lavapipe), where the twin measured faster on every example scene and on the
-/// benchmark scene on AMD (docs/performance.md, 2026-12-17) and pays no shader compile.
+/// adapter (lavapipe), where the twin measured faster on every scene on Debian 12's Mesa
+/// 22.3 and on all but planet.toml on Mesa 25 (docs/performance.md, eighth stop), and
+/// pays no shader compile (which alone outlasts the twin's whole render of planet.toml).
 /// `STRAHL_AUTO_GPU=1` keeps the adapter (for measuring it, and for testing the fallback).
 pub fn auto_prefers_cpu(ctx: &GpuContext) -> bool {
     ctx.info.device_type == wgpu::DeviceType::Cpu
