@@ -77,10 +77,10 @@ fn entered_flat4(first: u32, n: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>,
         | entered_flat(first, n, r.o2, inv2, t_max.z, live.z) | entered_flat(first, n, r.o3, inv3, t_max.w, live.w);
 }
 
-// `entered_meshes` for a lane's four rays.
+// `entered_meshes` for a lane's four rays: the meshes any of them enters.
 fn entered_meshes4(word: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
-    let first = params.flat_analytic + 32u * word;
-    return entered_flat4(first, min(params.flat_meshes - 32u * word, 32u), r, inv0, inv1, inv2, inv3, t_max, live);
+    return entered_meshes(word, r.o0, inv0, t_max.x, live.x) | entered_meshes(word, r.o1, inv1, t_max.y, live.y)
+        | entered_meshes(word, r.o2, inv2, t_max.z, live.z) | entered_meshes(word, r.o3, inv3, t_max.w, live.w);
 }
 
 // Or and sum over the row's 8 lanes, from broadcasts of fixed lanes (register extracts
@@ -370,7 +370,7 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
             alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
         }
         bits &= bits - 1u;
-        // Shadow rays leave once the row's are all blocked (1.04x to 1.2x, paired).
+        // Shadow rays leave once the row's are all blocked (1.03x to 1.08x, paired).
         continuing {
             break if bits == 0u || (shadow && !row_any(alive));
         }
