@@ -45,6 +45,9 @@ var<private> film_sums: array<FilmSum, 4>;
 var<private> primary_aov: AovSample;
 
 // Deep enough for the ray tree of the largest max_depth (src/scene: MAX_DEPTH = 16).
+// The host declares `tasks` only as long as the scene's ray tree needs instead
+// (`Features::task_stack`, `size_task_stack` in src/gpu/trace.rs): lavapipe turns each
+// access into a chain of branches over the whole array.
 const TASK_STACK_SIZE: u32 = 18u;
 
 // A ray of the ray tree still to be traced, with the weight of its contribution and its
@@ -150,78 +153,6 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
             color += task.weight * local_weight * shade_local(s, ray.dir, mat);
         }
         push_children(task, ray.dir, hit.t, s, mat, &count);
-    }
-    return color;
-}
-
-// One step of the row's ray tree (with PACKETS), taken by all lanes of the row together:
-// the ray's nearest hit (`has`: the lane has a ray this step), its surface (cone `cone`)
-// and material, and what it adds to the colour with weight `weight`: the background
-// where it missed, else its local colour's share, shaded with the whole row's shadow
-// walks. With AOVS, the `first` ray's hit is the camera ray's AOV sample.
-struct RowStep {
-    hit: Hit,
-    s: Surface,
-    mat: Material,
-    found: bool,
-    color: vec3<f32>,
-}
-
-fn row_step(ray: Ray, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool) -> RowStep {
-    let hit = traverse_row1(ray.origin, ray.dir, T_INF, false, has).hit;
-    let found = has && hit.object != NO_HIT;
-    var color = vec3<f32>(0.0);
-    if has && !found {
-        color = weight * params.background;
-    }
-    let s = surface_cone(ray, hit_or_stand_in(hit), cone);
-    let mat = material_at(s.material);
-    if AOVS && found && first {
-        let albedo = surface_albedo(s, mat);
-        primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
-    }
-    let local_weight = 1.0 - mat.reflectivity - mat.transparency;
-    let local = shade_row(Shaded(s, ray.dir, mat, found && local_weight > 0.0));
-    if found && local_weight > 0.0 {
-        color = weight * local_weight * local;
-    }
-    return RowStep(hit, s, mat, found, color);
-}
-
-// `trace_radiance` for the whole row (with PACKETS), one camera ray per lane, traced
-// where `live`: at each step every lane takes the next ray of its ray tree and the row
-// walks the BVH for them together, then for each light's shadow rays (`shade_row`);
-// lanes whose tree is done ride along dead until the row's trees are all done. Every
-// lane of the row takes part in every walk. lavapipe on Mesa 22.3 runs every branch,
-// and one more pass of a loop whose exit test is at its top, with every lane masked off
-// (docs/performance.md): so the loop tests at its end (1.04x to 1.2x on room, water and
-// reflection), and without RAY_TREE the camera ray is the one step, with no task stack
-// and no loop (1.2x to 1.7x).
-fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
-    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let cone = vec2<f32>(0.0, params.pixel_spread);
-    if !RAY_TREE {
-        return row_step(primary, live, cone, vec3<f32>(1.0), true).color;
-    }
-    tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0), cone);
-    var count = u32(live);
-    var color = vec3<f32>(0.0);
-    loop {
-        let has = count != 0u;
-        var task = tasks[0];
-        if has {
-            count -= 1u;
-            task = tasks[count];
-        }
-        let ray = Ray(task.origin, task.dir);
-        let step = row_step(ray, has, task.cone, task.weight, task.depth == 0u);
-        color += step.color;
-        if step.found {
-            push_children(task, ray.dir, step.hit.t, step.s, step.mat, &count);
-        }
-        continuing {
-            break if !row_any(count != 0u);
-        }
     }
     return color;
 }

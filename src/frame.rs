@@ -13,6 +13,11 @@ pub use crate::buffers::{FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
 /// that OpenGL ES 3 guarantees, so that the table binds on every backend).
 pub const LIGHT_TABLE_SIZE: usize = 256;
 
+/// The most rays a task stack holds: one more than the deepest ray tree
+/// ([`MAX_DEPTH`](crate::scene::MAX_DEPTH)), and the size `tasks` is declared with in
+/// shaders/trace.wgsl (`TASK_STACK_SIZE`, checked by tests/it/layout.rs).
+pub const TASK_STACK_MAX: u32 = crate::scene::MAX_DEPTH + 2;
+
 /// Whether flat scenes may be traced as such: `STRAHL_FLAT=0` keeps every scene on the
 /// top-level walk (for measuring the two against each other).
 fn flat_allowed() -> bool {
@@ -81,6 +86,14 @@ pub struct Features {
     pub film_in_trace: bool,
     /// AOVs are written.
     pub aovs: bool,
+    /// Rays the trace stage's task stack holds (`tasks` in shaders/trace.wgsl): one more
+    /// than `max_depth` with a ray tree (a binary tree walked depth first keeps at most
+    /// that many), else one. The GPU sizes the array to it (`gpu::trace`): each access
+    /// to a private array lavapipe lowers to a chain of branches over its length, and a
+    /// stack of 18 took Mesa 22.3 2.6 s longer to compile than one of 7 on room.toml
+    /// (docs/performance.md). Not a pipeline constant: WGSL sizes private arrays by
+    /// constants only.
+    pub task_stack: u32,
     /// `SamplerKind` as a number.
     pub sampler: u32,
     /// `FilterKind` as a number.
@@ -107,6 +120,7 @@ impl Features {
             light_table: false,
             film_in_trace: false,
             aovs: true,
+            task_stack: TASK_STACK_MAX,
             sampler,
             filter,
         }
@@ -164,6 +178,11 @@ impl Features {
             light_table: buffers.lights.len() <= LIGHT_TABLE_SIZE,
             film_in_trace: crate::film::filter_reach(params.filter_radius) == 0,
             aovs: params.flags & PARAMS_AOVS != 0,
+            task_stack: if ray_tree {
+                (params.max_depth + 1).min(TASK_STACK_MAX)
+            } else {
+                1
+            },
             sampler: params.sampler_kind,
             filter: params.filter_kind,
         }

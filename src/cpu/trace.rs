@@ -12,7 +12,7 @@ use crate::types::{AovSample, Material, PARAMS_AOVS, Sample, Tile};
 use glam::{Vec2, Vec3};
 
 /// Deep enough for the ray tree of the largest max_depth.
-pub const TASK_STACK_SIZE: usize = crate::scene::MAX_DEPTH as usize + 2;
+pub const TASK_STACK_SIZE: usize = crate::frame::TASK_STACK_MAX as usize;
 
 /// A ray of the ray tree still to be traced, with the weight of its contribution.
 #[derive(Clone, Copy, Debug, Default)]

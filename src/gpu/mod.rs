@@ -339,7 +339,7 @@ impl GpuContext {
         let quads = self.quads_for(features);
         let device = (&self.device, self.disk_cache.as_ref().map(|c| c.cache()));
         let compiled = std::sync::Arc::new(Pipelines {
-            trace: trace::pipeline(device, &constants, split, (packets, quads), dir)
+            trace: trace::pipeline(device, &constants, (split, features.task_stack), (packets, quads), dir)
                 .map_err(Error::Gpu)?,
             reconstruct: reconstruct::pipeline(device, &constants, dir).map_err(Error::Gpu)?,
         });

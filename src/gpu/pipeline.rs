@@ -98,6 +98,11 @@ pub fn layout_entries(bindings: &[Binding]) -> Vec<wgpu::BindGroupLayoutEntry> {
         .collect()
 }
 
+/// A stage's source parsed by naga (errors name the stage and the line).
+pub fn parse(stage: super::shaders::Stage, source: &str) -> Result<naga::Module, String> {
+    naga::front::wgsl::parse_str(source).map_err(|e| format!("{}: {}", stage.name, e.emit_to_string(source)))
+}
+
 /// A compute pipeline with its bind group layout.
 pub struct StagePipeline {
     /// Layout of bind group 0.
@@ -113,14 +118,23 @@ impl StagePipeline {
     /// constants, through `cache` where there is one. naga parses the source once: its
     /// module gives the bind group layout ([`bindings_of`]) and goes to wgpu as it is.
     pub fn new(
-        (device, cache): (&wgpu::Device, Option<&wgpu::PipelineCache>),
+        device: (&wgpu::Device, Option<&wgpu::PipelineCache>),
         stage: super::shaders::Stage,
         source: String,
         entry: &str,
         constants: &[(&str, f64)],
     ) -> Result<Self, String> {
-        let parsed = naga::front::wgsl::parse_str(&source)
-            .map_err(|e| format!("{}: {}", stage.name, e.emit_to_string(&source)))?;
+        Self::from_module(device, stage, parse(stage, &source)?, entry, constants)
+    }
+
+    /// [`Self::new`] from the module naga parsed the stage's source into.
+    pub fn from_module(
+        (device, cache): (&wgpu::Device, Option<&wgpu::PipelineCache>),
+        stage: super::shaders::Stage,
+        parsed: naga::Module,
+        entry: &str,
+        constants: &[(&str, f64)],
+    ) -> Result<Self, String> {
         let bindings = bindings_of(&parsed);
         // Errors (a constant the stage does not declare, say) come back as values:
         // outside an error scope wgpu panics on them.

@@ -49,6 +49,11 @@ const SHADE: Source = (
     "shared/shade.wgsl",
     include_str!("../../shaders/shared/shade.wgsl"),
 );
+/// The ray tree with the row packets (`row_step`, `trace_radiance_row`).
+const ROW_TREE: Source = (
+    "shared/row_tree.wgsl",
+    include_str!("../../shaders/shared/row_tree.wgsl"),
+);
 const SAMPLING: Source = (
     "shared/sampling.wgsl",
     include_str!("../../shaders/shared/sampling.wgsl"),
@@ -75,8 +80,8 @@ pub struct Stage {
 pub const TRACE_STAGE: Stage = Stage {
     name: "trace",
     modules: &[
-        TYPES, FEATURES, UNIFORMS, RNG, CAMERA, INTERSECT, BVH, LANES, TEXTURE, SHADE, SAMPLING,
-        FILTER, TRACE,
+        TYPES, FEATURES, UNIFORMS, RNG, CAMERA, INTERSECT, BVH, LANES, TEXTURE, SHADE, ROW_TREE,
+        SAMPLING, FILTER, TRACE,
     ],
 };
 

@@ -262,3 +262,68 @@ fn uniform_buffers_are_read_at_run_time_offsets() {
         }
     }
 }
+
+/// The length of the trace stage's task stack (`tasks`) in `module`.
+fn task_stack_len(module: &naga::Module) -> u32 {
+    let (_, tasks) = module
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.name.as_deref() == Some("tasks"))
+        .expect("a private array `tasks`");
+    match module.types[tasks.ty].inner {
+        naga::TypeInner::Array {
+            size: naga::ArraySize::Constant(n),
+            ..
+        } => n.get(),
+        ref other => panic!("`tasks` is {other:?}"),
+    }
+}
+
+/// The trace stage declares its task stack as long as the deepest ray tree needs
+/// (`TASK_STACK_MAX`); the host sizes it to a scene's ray tree in the parsed module, which
+/// still validates in both forms of the walk.
+#[test]
+fn the_task_stack_is_sized_in_the_parsed_module() {
+    use strahl::gpu::{shaders::TRACE_STAGE, trace::size_task_stack};
+    let split = strahl::gpu::split::SplitLayout::unsplit();
+    for packets in [false, true] {
+        let source = TRACE_STAGE.source_from(&split, packets, None);
+        let mut module = naga::front::wgsl::parse_str(&source).unwrap();
+        assert_eq!(task_stack_len(&module), strahl::frame::TASK_STACK_MAX);
+        size_task_stack(&mut module, 6).unwrap();
+        assert_eq!(task_stack_len(&module), 6);
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("packets {packets}: {e}"));
+        assert!(size_task_stack(&mut module, 0).is_err());
+    }
+    let mut empty = naga::Module::default();
+    assert!(
+        size_task_stack(&mut empty, 3)
+            .unwrap_err()
+            .contains("tasks")
+    );
+}
+
+/// A scene's task stack holds one more ray than its `max_depth` when it has a ray tree
+/// (a mirror), one ray without (no material reflects, or `max_depth = 0`).
+#[test]
+fn the_task_stack_holds_the_ray_tree() {
+    let stack = |depth: u32, reflect: f32| {
+        let text = format!(
+            "[image]\nwidth = 8\nheight = 8\nmax_depth = {depth}\n[camera]\nposition = [0.0, 0.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[materials.m]\ndiffuse = [0.5, 0.5, 0.5]\nreflect = {reflect}\n[[objects]]\ntype = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"m\"\n"
+        );
+        let scene = strahl::scene::Scene::from_toml(&text, std::path::Path::new("stack.toml"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let buffers = strahl::buffers::SceneBuffers::build(&scene, &Default::default()).unwrap();
+        let frame = strahl::frame::frame(&scene, &buffers, 8, 8, depth, &scene.sampling);
+        frame.features.task_stack
+    };
+    assert_eq!(stack(5, 0.5), 6);
+    assert_eq!(stack(16, 0.5), 17);
+    assert_eq!(stack(0, 0.5), 1);
+    assert_eq!(stack(5, 0.0), 1);
+}
