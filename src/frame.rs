@@ -4,7 +4,10 @@
 use crate::buffers::SceneBuffers;
 use crate::film::SamplingSettings;
 use crate::scene::Scene;
-use crate::types::{PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS, Params};
+use crate::types::{
+    OBJECT_CYLINDER, OBJECT_PLANE, OBJECT_QUAD, OBJECT_SPHERE, PARAMS_AOVS, PARAMS_TRANSPARENT_SHADOWS,
+    Params,
+};
 
 pub use crate::buffers::{FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
 
@@ -17,6 +20,18 @@ pub const LIGHT_TABLE_SIZE: usize = 256;
 /// ([`MAX_DEPTH`](crate::scene::MAX_DEPTH)), and the size `tasks` is declared with in
 /// shaders/trace.wgsl (`TASK_STACK_SIZE`, checked by tests/it/layout.rs).
 pub const TASK_STACK_MAX: u32 = crate::scene::MAX_DEPTH + 2;
+
+/// Every analytic kind ([`Features::analytic_kinds`] of the general shader).
+pub const ALL_ANALYTIC_KINDS: u32 = u32::MAX;
+
+/// The analytic kinds among a scene's objects, bit `1 << kind` for each.
+fn analytic_kinds(buffers: &SceneBuffers) -> u32 {
+    buffers
+        .objects
+        .iter()
+        .filter(|o| o.kind != crate::types::OBJECT_MESH)
+        .fold(0, |bits, o| bits | 1u32.checked_shl(o.kind).unwrap_or(0))
+}
 
 /// Whether flat scenes may be traced as such: `STRAHL_FLAT=0` keeps every scene on the
 /// top-level walk (for measuring the two against each other).
@@ -62,6 +77,12 @@ pub struct Features {
     pub quads: bool,
     /// Analytic primitives exist.
     pub analytic: bool,
+    /// The analytic kinds that occur, bit `1 << kind` for each (`OBJECT_SPHERE` ...),
+    /// passed as one boolean constant per kind (`SPHERES` ...): the shader compiles out
+    /// the intersection and surface code of the others, which lavapipe on Mesa 22.3
+    /// would run for every analytic object and surface (docs/performance.md).
+    /// [`ALL_ANALYTIC_KINDS`] in the general shader.
+    pub analytic_kinds: u32,
     /// Some triangle has vertex attributes.
     pub vertex_attributes: bool,
     /// Some material has a colour texture.
@@ -110,6 +131,7 @@ impl Features {
             flat_instances: false,
             quads: false,
             analytic: true,
+            analytic_kinds: ALL_ANALYTIC_KINDS,
             vertex_attributes: true,
             textures: true,
             bump: true,
@@ -168,6 +190,7 @@ impl Features {
             flat,
             flat_instances: flat && buffers.instances > 0,
             analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
+            analytic_kinds: analytic_kinds(buffers),
             vertex_attributes: !buffers.vertices.is_empty(),
             textures,
             bump,
@@ -188,6 +211,11 @@ impl Features {
         }
     }
 
+    /// Whether analytic `kind` (`OBJECT_SPHERE` ...) may occur.
+    pub fn has_analytic(&self, kind: u32) -> bool {
+        kind < u32::BITS && self.analytic_kinds & (1 << kind) != 0
+    }
+
     /// The pipeline constants of `shaders/shared/features.wgsl`.
     pub fn constants(&self) -> Vec<(&'static str, f64)> {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
@@ -197,6 +225,10 @@ impl Features {
             ("FLAT", b(self.flat)),
             ("FLAT_INSTANCES", b(self.flat_instances)),
             ("ANALYTIC", b(self.analytic)),
+            ("SPHERES", b(self.has_analytic(OBJECT_SPHERE))),
+            ("CYLINDERS", b(self.has_analytic(OBJECT_CYLINDER))),
+            ("QUAD_SHAPES", b(self.has_analytic(OBJECT_QUAD))),
+            ("PLANES", b(self.has_analytic(OBJECT_PLANE))),
             ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
             ("TEXTURES", b(self.textures)),
             ("BUMP", b(self.bump)),

@@ -16,6 +16,13 @@ override FLAT: bool = false;
 override FLAT_INSTANCES: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;
+// With ANALYTIC: which analytic kinds occur. The intersection and surface code of an
+// absent kind is compiled out: lavapipe on Mesa 22.3 runs every case of a `switch` for
+// every analytic object and surface (docs/performance.md).
+override SPHERES: bool = true;
+override CYLINDERS: bool = true;
+override QUAD_SHAPES: bool = true;
+override PLANES: bool = true;
 // Some triangle has vertex normals or UVs.
 override VERTEX_ATTRIBUTES: bool = true;
 // Some material has a colour texture.
@@ -40,3 +47,4 @@ override AOVS: bool = false;
 // The sampler (`SAMPLER_*`) and the reconstruction filter (`FILTER_*`).
 override SAMPLER: u32 = 0u;
 override FILTER: u32 = 0u;
+

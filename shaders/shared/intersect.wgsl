@@ -125,35 +125,43 @@ fn analytic_crossings(kind: u32, flags: u32, o: vec3<f32>, d: vec3<f32>) -> Cros
     var c = Crossings(vec4<f32>(T_INF), vec4<u32>(PART_SURFACE));
     switch kind {
         case OBJECT_SPHERE: {
-            let r = quadratic_roots(dot(d, d), dot(o, d), dot(o, o) - 1.0);
-            c.t = vec4<f32>(r.x, r.y, T_INF, T_INF);
+            if SPHERES {
+                let r = quadratic_roots(dot(d, d), dot(o, d), dot(o, o) - 1.0);
+                c.t = vec4<f32>(r.x, r.y, T_INF, T_INF);
+            }
         }
         case OBJECT_CYLINDER: {
-            let r = quadratic_roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - 1.0);
-            let z0 = o.z + r.x * d.z;
-            let z1 = o.z + r.y * d.z;
-            c.t.x = select(T_INF, r.x, z0 >= 0.0 && z0 <= 1.0);
-            c.t.y = select(T_INF, r.y, z1 >= 0.0 && z1 <= 1.0);
-            if (flags & OBJECT_FLAG_CAPS) != 0u && d.z != 0.0 {
-                let tb = -o.z / d.z;
-                let tt = (1.0 - o.z) / d.z;
-                let pb = o.xy + tb * d.xy;
-                let pt = o.xy + tt * d.xy;
-                c.t.z = select(T_INF, tb, dot(pb, pb) <= 1.0);
-                c.t.w = select(T_INF, tt, dot(pt, pt) <= 1.0);
-                c.part = vec4<u32>(PART_SURFACE, PART_SURFACE, PART_CAP_BASE, PART_CAP_TOP);
+            if CYLINDERS {
+                let r = quadratic_roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - 1.0);
+                let z0 = o.z + r.x * d.z;
+                let z1 = o.z + r.y * d.z;
+                c.t.x = select(T_INF, r.x, z0 >= 0.0 && z0 <= 1.0);
+                c.t.y = select(T_INF, r.y, z1 >= 0.0 && z1 <= 1.0);
+                if (flags & OBJECT_FLAG_CAPS) != 0u && d.z != 0.0 {
+                    let tb = -o.z / d.z;
+                    let tt = (1.0 - o.z) / d.z;
+                    let pb = o.xy + tb * d.xy;
+                    let pt = o.xy + tt * d.xy;
+                    c.t.z = select(T_INF, tb, dot(pb, pb) <= 1.0);
+                    c.t.w = select(T_INF, tt, dot(pt, pt) <= 1.0);
+                    c.part = vec4<u32>(PART_SURFACE, PART_SURFACE, PART_CAP_BASE, PART_CAP_TOP);
+                }
             }
         }
         case OBJECT_QUAD: {
-            if d.z != 0.0 {
-                let t = -o.z / d.z;
-                let p = o.xy + t * d.xy;
-                c.t.x = select(T_INF, t, p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0);
+            if QUAD_SHAPES {
+                if d.z != 0.0 {
+                    let t = -o.z / d.z;
+                    let p = o.xy + t * d.xy;
+                    c.t.x = select(T_INF, t, p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0);
+                }
             }
         }
         case OBJECT_PLANE: {
-            if d.z != 0.0 {
-                c.t.x = -o.z / d.z;
+            if PLANES {
+                if d.z != 0.0 {
+                    c.t.x = -o.z / d.z;
+                }
             }
         }
         default: {}

@@ -53,27 +53,31 @@ fn analytic_frame(kind: u32, part: u32, p: vec3<f32>) -> AnalyticFrame {
     var f = AnalyticFrame(vec3<f32>(0.0, 0.0, 1.0), p.xy, vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0));
     switch kind {
         case OBJECT_SPHERE: {
-            // Latitude and longitude: v = 1 at the north pole (+y), u = 0.5 facing +z.
-            let q = normalize(p);
-            let lat = asin(clamp(q.y, -1.0, 1.0));
-            let lon = atan2(q.x, q.z);
-            f.normal = q;
-            f.uv = vec2<f32>(0.5 + lon / (2.0 * PI), 0.5 + lat / PI);
-            f.dpdu = 2.0 * PI * vec3<f32>(q.z, 0.0, -q.x);
-            f.dpdv = PI * vec3<f32>(-q.y * sin(lon), cos(lat), -q.y * cos(lon));
+            if SPHERES {
+                // Latitude and longitude: v = 1 at the north pole (+y), u = 0.5 facing +z.
+                let q = normalize(p);
+                let lat = asin(clamp(q.y, -1.0, 1.0));
+                let lon = atan2(q.x, q.z);
+                f.normal = q;
+                f.uv = vec2<f32>(0.5 + lon / (2.0 * PI), 0.5 + lat / PI);
+                f.dpdu = 2.0 * PI * vec3<f32>(q.z, 0.0, -q.x);
+                f.dpdv = PI * vec3<f32>(-q.y * sin(lon), cos(lat), -q.y * cos(lon));
+            }
         }
         case OBJECT_CYLINDER: {
-            if part == PART_SURFACE {
-                f.normal = vec3<f32>(p.x, p.y, 0.0);
-                f.uv = vec2<f32>(0.5 + atan2(p.y, p.x) / (2.0 * PI), p.z);
-                f.dpdu = 2.0 * PI * vec3<f32>(-p.y, p.x, 0.0);
-                f.dpdv = vec3<f32>(0.0, 0.0, 1.0);
-            } else {
-                let sign = select(-1.0, 1.0, part == PART_CAP_TOP);
-                f.normal = vec3<f32>(0.0, 0.0, sign);
-                f.uv = 0.5 * p.xy + 0.5;
-                f.dpdu = vec3<f32>(2.0, 0.0, 0.0);
-                f.dpdv = vec3<f32>(0.0, 2.0, 0.0);
+            if CYLINDERS {
+                if part == PART_SURFACE {
+                    f.normal = vec3<f32>(p.x, p.y, 0.0);
+                    f.uv = vec2<f32>(0.5 + atan2(p.y, p.x) / (2.0 * PI), p.z);
+                    f.dpdu = 2.0 * PI * vec3<f32>(-p.y, p.x, 0.0);
+                    f.dpdv = vec3<f32>(0.0, 0.0, 1.0);
+                } else {
+                    let sign = select(-1.0, 1.0, part == PART_CAP_TOP);
+                    f.normal = vec3<f32>(0.0, 0.0, sign);
+                    f.uv = 0.5 * p.xy + 0.5;
+                    f.dpdu = vec3<f32>(2.0, 0.0, 0.0);
+                    f.dpdv = vec3<f32>(0.0, 2.0, 0.0);
+                }
             }
         }
         default: {}
@@ -188,7 +192,7 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
         dpdu = f.dpdu;
         dpdv = f.dpdv;
         s.material = obj.material;
-        if obj.kind == OBJECT_SPHERE {
+        if SPHERES && obj.kind == OBJECT_SPHERE {
             s.curvature = 1.0;
             if TWO_LEVEL {
                 s.curvature = 1.0 / length(to_world_vector(obj, f.normal));

@@ -98,11 +98,6 @@ pub fn layout_entries(bindings: &[Binding]) -> Vec<wgpu::BindGroupLayoutEntry> {
         .collect()
 }
 
-/// A stage's source parsed by naga (errors name the stage and the line).
-pub fn parse(stage: super::shaders::Stage, source: &str) -> Result<naga::Module, String> {
-    naga::front::wgsl::parse_str(source).map_err(|e| format!("{}: {}", stage.name, e.emit_to_string(source)))
-}
-
 /// A compute pipeline with its bind group layout.
 pub struct StagePipeline {
     /// Layout of bind group 0.
@@ -124,7 +119,7 @@ impl StagePipeline {
         entry: &str,
         constants: &[(&str, f64)],
     ) -> Result<Self, String> {
-        Self::from_module(device, stage, parse(stage, &source)?, entry, constants)
+        Self::from_module(device, stage, stage.parse(&source)?, entry, constants)
     }
 
     /// [`Self::new`] from the module naga parsed the stage's source into.

@@ -217,6 +217,12 @@ impl Stage {
         self.validate_from(split, false, None)
     }
 
+    /// This stage's `source` parsed by naga (errors name the stage and the line).
+    pub fn parse(&self, source: &str) -> Result<naga::Module, String> {
+        naga::front::wgsl::parse_str(source)
+            .map_err(|e| format!("{}: {}", self.name, e.emit_to_string(source)))
+    }
+
     /// [`validate_with`](Self::validate_with), with the row packets when `packets`, over
     /// the modules of `dir` when given.
     pub fn validate_from(
@@ -226,8 +232,7 @@ impl Stage {
         dir: Option<&ShaderDir>,
     ) -> Result<naga::Module, String> {
         let source = self.source_from(split, packets, dir);
-        let module = naga::front::wgsl::parse_str(&source)
-            .map_err(|e| format!("{}: {}", self.name, e.emit_to_string(&source)))?;
+        let module = self.parse(&source)?;
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::all(),

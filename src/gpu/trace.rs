@@ -1,6 +1,6 @@
 //! The trace stage's pipeline. Twin of `src/cpu/trace.rs`; shader `shaders/trace.wgsl`.
 
-use super::pipeline::{StagePipeline, parse};
+use super::pipeline::StagePipeline;
 use super::shaders::{ShaderDir, TRACE_STAGE};
 use super::split::SplitLayout;
 
@@ -26,7 +26,7 @@ pub fn pipeline(
     (packets, quads): (bool, bool),
     dir: Option<&ShaderDir>,
 ) -> Result<StagePipeline, String> {
-    let mut module = parse(TRACE_STAGE, &TRACE_STAGE.source_from(split, packets, dir))?;
+    let mut module = TRACE_STAGE.parse(&TRACE_STAGE.source_from(split, packets, dir))?;
     size_task_stack(&mut module, task_stack)?;
     StagePipeline::from_module(device, TRACE_STAGE, module, entry_point(packets, quads), constants)
 }

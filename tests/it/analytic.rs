@@ -107,3 +107,102 @@ fn lambert_sphere_on_gpu() {
         check(Backend::Gpu(gpu), "gpu");
     }
 }
+
+/// A textured, lit scene of the given analytic objects (TOML `[[objects]]` bodies
+/// without their material), reflective to depth 2 when `mirror`.
+fn kinds_scene(objects: &[&str], mirror: bool) -> Scene {
+    let mut text = String::from(
+        r#"
+[image]
+width = 64
+height = 48
+background = [0.0, 0.0, 0.0]
+ambient = [0.1, 0.1, 0.1]
+max_depth = 2
+[camera]
+position = [0.5, 1.5, 5.0]
+look_at = [0.0, 0.3, 0.0]
+fov = 45.0
+[materials.checker]
+diffuse = [0.8, 0.7, 0.6]
+specular = [0.3, 0.3, 0.3]
+shininess = 20.0
+texture = "assets/checker.png"
+reflect = REFLECT
+[[lights]]
+type = "point"
+position = [2.0, 4.0, 3.0]
+color = [1.0, 1.0, 1.0]
+"#,
+    );
+    text = text.replace("REFLECT", if mirror { "0.4" } else { "0.0" });
+    for body in objects {
+        text += &format!("[[objects]]\n{body}\nmaterial = \"checker\"\n");
+    }
+    Scene::from_toml(&text, &common::root().join("kinds.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+const SPHERE: &str = "type = \"sphere\"\ncenter = [-0.8, 0.5, 0.0]\nradius = 0.7";
+const CYLINDER: &str = "type = \"cylinder\"\nbase = [0.4, -0.2, 0.5]\ntop = [0.6, 1.2, 0.3]\nradius = 0.4\ncaps = true";
+const QUAD: &str = "type = \"quad\"\ncorner = [-1.5, -0.3, -1.5]\nedge_u = [3.0, 0.0, 0.0]\nedge_v = [0.0, 2.0, -0.5]";
+const PLANE: &str = "type = \"plane\"\npoint = [0.0, -0.3, 0.0]\nnormal = [0.0, 1.0, 0.0]";
+
+#[test]
+fn the_analytic_kinds_are_the_scenes() {
+    use strahl::types::{OBJECT_CYLINDER, OBJECT_PLANE, OBJECT_QUAD, OBJECT_SPHERE};
+    let kinds = |objects: &[&str]| {
+        let scene = kinds_scene(objects, false);
+        let buffers = strahl::buffers::SceneBuffers::build(&scene, &Default::default()).unwrap();
+        strahl::frame::frame(&scene, &buffers, 8, 8, 2, &scene.sampling)
+            .features
+            .analytic_kinds
+    };
+    assert_eq!(kinds(&[SPHERE]), 1 << OBJECT_SPHERE);
+    assert_eq!(
+        kinds(&[CYLINDER, PLANE]),
+        1 << OBJECT_CYLINDER | 1 << OBJECT_PLANE
+    );
+    assert_eq!(
+        kinds(&[QUAD, SPHERE, PLANE, CYLINDER]),
+        1 << OBJECT_QUAD | 1 << OBJECT_SPHERE | 1 << OBJECT_PLANE | 1 << OBJECT_CYLINDER
+    );
+    assert_eq!(kinds(&[]), 0);
+}
+
+/// Each analytic kind alone, pairs of them and all four, with and without a ray tree:
+/// the GPU path (whose shader keeps only the scene's kinds: `SPHERES`, `CYLINDERS`,
+/// `QUAD_SHAPES`, `PLANES`) renders what the CPU twin does, and the objects are there.
+#[test]
+fn each_analytic_kind_alone_matches_on_gpu_and_cpu() {
+    let Some(gpu) = common::gpu() else { return };
+    let cases: [(&str, &[&str]); 7] = [
+        ("sphere", &[SPHERE]),
+        ("cylinder", &[CYLINDER]),
+        ("quad", &[QUAD]),
+        ("plane", &[PLANE]),
+        ("cylinder-quad", &[CYLINDER, QUAD]),
+        ("plane-cylinder", &[PLANE, CYLINDER]),
+        ("all", &[SPHERE, CYLINDER, QUAD, PLANE]),
+    ];
+    for (name, objects) in cases {
+        for mirror in [false, true] {
+            let scene = kinds_scene(objects, mirror);
+            let cpu = common::cpu(&scene);
+            let lit = cpu
+                .srgb8()
+                .chunks(3)
+                .filter(|p| p.iter().any(|&c| c > 0))
+                .count();
+            assert!(lit > 150, "{name}: only {lit} pixels show an object");
+            let gpu_image = common::render(&scene, Backend::Gpu(gpu));
+            common::assert_images_close(
+                &format!("kinds-{name}-{mirror}"),
+                &gpu_image,
+                &cpu,
+                0.5,
+                2,
+                0.995,
+            );
+        }
+    }
+}
