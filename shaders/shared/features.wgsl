@@ -1,6 +1,6 @@
 // Pipeline-overridable switches: the host turns off what a scene does not use, so that
 // the driver compiles (and runs) only the code the scene needs. Every switch only skips
-// work whose result would not change the image. Twin: `Features` in src/render.rs.
+// work whose result would not change the image. Twin: `Features` in src/frame.rs.
 
 // Several objects, transforms or analytic primitives: walk the top-level BVH. Off: the
 // scene is one mesh in world space, traversed directly.
@@ -47,4 +47,3 @@ override AOVS: bool = false;
 // The sampler (`SAMPLER_*`) and the reconstruction filter (`FILTER_*`).
 override SAMPLER: u32 = 0u;
 override FILTER: u32 = 0u;
-
