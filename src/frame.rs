@@ -75,8 +75,6 @@ pub struct Features {
     /// compile (docs/performance.md). For measuring, `STRAHL_QUADS=1` gives flat scenes
     /// without a ray tree the quads too, `STRAHL_QUADS=0` gives them to no scene.
     pub quads: bool,
-    /// Analytic primitives exist.
-    pub analytic: bool,
     /// The analytic kinds that occur, bit `1 << kind` for each (`OBJECT_SPHERE` ...),
     /// passed as one boolean constant per kind (`SPHERES` ...): the shader compiles out
     /// the intersection and surface code of the others, which lavapipe on Mesa 22.3
@@ -130,7 +128,6 @@ impl Features {
             flat: false,
             flat_instances: false,
             quads: false,
-            analytic: true,
             analytic_kinds: ALL_ANALYTIC_KINDS,
             vertex_attributes: true,
             textures: true,
@@ -189,7 +186,6 @@ impl Features {
             packed_nodes: (one_world_mesh || flat) && !buffers.packed_nodes.is_empty(),
             flat,
             flat_instances: flat && buffers.instances > 0,
-            analytic: buffers.objects.iter().any(|o| o.kind != OBJECT_MESH),
             analytic_kinds: analytic_kinds(buffers),
             vertex_attributes: !buffers.vertices.is_empty(),
             textures,
@@ -211,6 +207,11 @@ impl Features {
         }
     }
 
+    /// Whether analytic primitives exist.
+    pub fn analytic(&self) -> bool {
+        self.analytic_kinds != 0
+    }
+
     /// Whether analytic `kind` (`OBJECT_SPHERE` ...) may occur.
     pub fn has_analytic(&self, kind: u32) -> bool {
         kind < u32::BITS && self.analytic_kinds & (1 << kind) != 0
@@ -224,7 +225,7 @@ impl Features {
             ("PACKED_NODES", b(self.packed_nodes)),
             ("FLAT", b(self.flat)),
             ("FLAT_INSTANCES", b(self.flat_instances)),
-            ("ANALYTIC", b(self.analytic)),
+            ("ANALYTIC", b(self.analytic())),
             ("SPHERES", b(self.has_analytic(OBJECT_SPHERE))),
             ("CYLINDERS", b(self.has_analytic(OBJECT_CYLINDER))),
             ("QUAD_SHAPES", b(self.has_analytic(OBJECT_QUAD))),

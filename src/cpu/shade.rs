@@ -179,7 +179,7 @@ pub fn surface_cone(scene: &SceneView, ray: &Ray, hit: &Hit, cone: Vec2) -> Surf
     let mut dpdv = Vec3::ZERO;
     let mut material;
     let mut curvature = 0.0;
-    if !f.analytic || hit.prim != NO_HIT {
+    if !f.analytic() || hit.prim != NO_HIT {
         let tri = &scene.triangles[hit.prim as usize];
         let e1 = Vec3::from(tri.v1) - Vec3::from(tri.v0);
         let e2 = Vec3::from(tri.v2) - Vec3::from(tri.v0);
