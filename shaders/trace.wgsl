@@ -263,8 +263,18 @@ fn trace_quad(ray0: Ray, ray1: Ray, ray2: Ray, ray3: Ray, live: vec4<bool>) -> Q
     var k = 0u;
     loop {
         let ray = Ray(pick3(k, ray0.origin, ray1.origin, ray2.origin, ray3.origin), pick3(k, ray0.dir, ray1.dir, ray2.dir, ray3.dir));
-        let p = primary_quad(ray, pick_hit(k, t.a.hit, t.b.hit, t.c.hit, t.d.hit), k);
-        let colors = local_colors(primary_shaded(p, ray));
+        let hit = pick_hit(k, t.a.hit, t.b.hit, t.c.hit, t.d.hit);
+        // The surface only in rows where some lane's k-th ray hit (see `row_step`); a
+        // zero `Primary` is a miss.
+        var p = Primary();
+        var colors = mat2x3<f32>();
+        if AOVS {
+            quad_aovs[k] = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        }
+        if row_any(hit.object != NO_HIT) {
+            p = primary_quad(ray, hit, k);
+            colors = local_colors(primary_shaded(p, ray));
+        }
         if k == 0u {
             p0 = p;
             k0 = colors;

@@ -20,22 +20,30 @@ struct RowStep {
 fn row_step(ray: Ray, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool) -> RowStep {
     let hit = traverse_row1(ray.origin, ray.dir, T_INF, false, has).hit;
     let found = has && hit.object != NO_HIT;
-    var color = vec3<f32>(0.0);
+    var step = RowStep(hit, Surface(), Material(), found, vec3<f32>(0.0));
     if has && !found {
-        color = weight * params.background;
+        step.color = weight * params.background;
     }
-    let s = surface_cone(ray, hit_or_stand_in(hit), cone);
-    let mat = material_at(s.material);
-    if AOVS && found && first {
-        let albedo = surface_albedo(s, mat);
-        primary_aov = AovSample(hit.t, s.normal.x, s.normal.y, s.normal.z, albedo.r, albedo.g, albedo.b);
+    // The surface, material and shading only where some lane of the row needs them: the
+    // condition is the row's, so lavapipe branches over the block instead of running it
+    // with every lane masked off (docs/performance.md, eleventh stop).
+    if row_any(found) {
+        step.s = surface_cone(ray, hit_or_stand_in(hit), cone);
+        step.mat = material_at(step.s.material);
+        if AOVS && found && first {
+            let albedo = surface_albedo(step.s, step.mat);
+            primary_aov = AovSample(hit.t, step.s.normal.x, step.s.normal.y, step.s.normal.z, albedo.r, albedo.g, albedo.b);
+        }
+        let local_weight = 1.0 - step.mat.reflectivity - step.mat.transparency;
+        let lit = found && local_weight > 0.0;
+        if row_any(lit) {
+            let local = shade_row(Shaded(step.s, ray.dir, step.mat, lit));
+            if lit {
+                step.color = weight * local_weight * local;
+            }
+        }
     }
-    let local_weight = 1.0 - mat.reflectivity - mat.transparency;
-    let local = shade_row(Shaded(s, ray.dir, mat, found && local_weight > 0.0));
-    if found && local_weight > 0.0 {
-        color = weight * local_weight * local;
-    }
-    return RowStep(hit, s, mat, found, color);
+    return step;
 }
 
 // `trace_radiance` for the whole row (with PACKETS), one camera ray per lane, traced

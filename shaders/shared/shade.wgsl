@@ -144,58 +144,71 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
     var ns_obj: vec3<f32>;
     var dpdu = vec3<f32>(0.0);
     var dpdv = vec3<f32>(0.0);
-    if !ANALYTIC || hit.prim != NO_HIT {
-        let tri = triangle_at(hit.prim);
-        let e1 = tri.v1 - tri.v0;
-        let e2 = tri.v2 - tri.v0;
-        n_obj = cross(e1, e2);
-        ns_obj = n_obj;
-        let w = 1.0 - hit.u - hit.v;
-        var uv0 = vec2<f32>(0.0, 0.0);
-        var uv1 = vec2<f32>(1.0, 0.0);
-        var uv2 = vec2<f32>(0.0, 1.0);
-        if VERTEX_ATTRIBUTES {
-            let sh = shading_at(hit.prim);
-            if sh.vertex0 != NO_VERTEX {
-                let a = vertex_at(sh.vertex0);
-                let b = vertex_at(sh.vertex1);
-                let c = vertex_at(sh.vertex2);
-                let n = w * a.normal + hit.u * b.normal + hit.v * c.normal;
-                if dot(n, n) > 0.0 {
-                    ns_obj = n;
+    // Each of the two kinds of surface only where some lane of the row has one (see
+    // `row_step`), and in those lanes.
+    let on_mesh = !ANALYTIC || hit.prim != NO_HIT;
+    var kinds = 1u;
+    if ANALYTIC {
+        // Bit 0: some lane's surface is on a mesh, bit 1: on an analytic object.
+        kinds = row_or(select(2u, 1u, on_mesh));
+    }
+    if (kinds & 1u) != 0u {
+        if on_mesh {
+            let tri = triangle_at(hit.prim);
+            let e1 = tri.v1 - tri.v0;
+            let e2 = tri.v2 - tri.v0;
+            n_obj = cross(e1, e2);
+            ns_obj = n_obj;
+            let w = 1.0 - hit.u - hit.v;
+            var uv0 = vec2<f32>(0.0, 0.0);
+            var uv1 = vec2<f32>(1.0, 0.0);
+            var uv2 = vec2<f32>(0.0, 1.0);
+            if VERTEX_ATTRIBUTES {
+                let sh = shading_at(hit.prim);
+                if sh.vertex0 != NO_VERTEX {
+                    let a = vertex_at(sh.vertex0);
+                    let b = vertex_at(sh.vertex1);
+                    let c = vertex_at(sh.vertex2);
+                    let n = w * a.normal + hit.u * b.normal + hit.v * c.normal;
+                    if dot(n, n) > 0.0 {
+                        ns_obj = n;
+                    }
+                    uv0 = vec2<f32>(a.u, a.v);
+                    uv1 = vec2<f32>(b.u, b.v);
+                    uv2 = vec2<f32>(c.u, c.v);
                 }
-                uv0 = vec2<f32>(a.u, a.v);
-                uv1 = vec2<f32>(b.u, b.v);
-                uv2 = vec2<f32>(c.u, c.v);
+            }
+            if TEXTURES || BUMP {
+                s.uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
+                let duv1 = uv1 - uv0;
+                let duv2 = uv2 - uv0;
+                let det = duv1.x * duv2.y - duv1.y * duv2.x;
+                if det != 0.0 {
+                    dpdu = (duv2.y * e1 - duv1.y * e2) / det;
+                    dpdv = (duv1.x * e2 - duv2.x * e1) / det;
+                }
+            }
+            s.material = tri.material;
+            if TWO_LEVEL && obj.material != NO_MATERIAL {
+                s.material = obj.material;
             }
         }
-        if TEXTURES || BUMP {
-            s.uv = w * uv0 + hit.u * uv1 + hit.v * uv2;
-            let duv1 = uv1 - uv0;
-            let duv2 = uv2 - uv0;
-            let det = duv1.x * duv2.y - duv1.y * duv2.x;
-            if det != 0.0 {
-                dpdu = (duv2.y * e1 - duv1.y * e2) / det;
-                dpdv = (duv1.x * e2 - duv2.x * e1) / det;
-            }
-        }
-        s.material = tri.material;
-        if TWO_LEVEL && obj.material != NO_MATERIAL {
+    }
+    if ANALYTIC && (kinds & 2u) != 0u {
+        if !on_mesh {
+            let p = to_object_point(obj, ray.origin) + hit.t * to_object_vector(obj, ray.dir);
+            let f = analytic_frame(obj.kind, hit.part, p);
+            n_obj = f.normal;
+            ns_obj = f.normal;
+            s.uv = f.uv;
+            dpdu = f.dpdu;
+            dpdv = f.dpdv;
             s.material = obj.material;
-        }
-    } else {
-        let p = to_object_point(obj, ray.origin) + hit.t * to_object_vector(obj, ray.dir);
-        let f = analytic_frame(obj.kind, hit.part, p);
-        n_obj = f.normal;
-        ns_obj = f.normal;
-        s.uv = f.uv;
-        dpdu = f.dpdu;
-        dpdv = f.dpdv;
-        s.material = obj.material;
-        if SPHERES && obj.kind == OBJECT_SPHERE {
-            s.curvature = 1.0;
-            if TWO_LEVEL {
-                s.curvature = 1.0 / length(to_world_vector(obj, f.normal));
+            if SPHERES && obj.kind == OBJECT_SPHERE {
+                s.curvature = 1.0;
+                if TWO_LEVEL {
+                    s.curvature = 1.0 / length(to_world_vector(obj, f.normal));
+                }
             }
         }
     }
@@ -206,21 +219,32 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
         ns = normalize(to_world_normal(obj, ns_obj));
     }
     if TEXTURES || BUMP {
+        // The texture frame only in rows where some lane's material maps a texture.
         let mat = material_at(s.material);
-        var tu = dpdu;
-        var tv = dpdv;
-        if TWO_LEVEL {
-            tu = to_world_vector(obj, dpdu);
-            tv = to_world_vector(obj, dpdv);
-        }
-        let tangents = uv_tangents(mat, tu, tv);
-        s.uv = uv_transform(mat, s.uv);
-        s.lod = footprint_lod(cone, hit.t, ray.dir, ng, tangents.u, tangents.v);
-        if NORMAL_MAPS && mat.normal_map != NO_TEXTURE {
-            ns = normal_mapped(ns, s.uv, tangents.u, tangents.v, mat, s.lod);
-        }
-        if BUMP && mat.bump != NO_TEXTURE {
-            ns = bump_normal(ns, s.uv, tangents.u, tangents.v, mat);
+        let normal_mapped_here = NORMAL_MAPS && mat.normal_map != NO_TEXTURE;
+        let bumped = BUMP && mat.bump != NO_TEXTURE;
+        if row_any(mat.texture != NO_TEXTURE || normal_mapped_here || bumped) {
+            var tu = dpdu;
+            var tv = dpdv;
+            if TWO_LEVEL {
+                tu = to_world_vector(obj, dpdu);
+                tv = to_world_vector(obj, dpdv);
+            }
+            let tangents = uv_tangents(mat, tu, tv);
+            s.uv = uv_transform(mat, s.uv);
+            s.lod = footprint_lod(cone, hit.t, ray.dir, ng, tangents.u, tangents.v);
+            if row_any(normal_mapped_here) {
+                let n = normal_mapped(ns, s.uv, tangents.u, tangents.v, mat, s.lod);
+                if normal_mapped_here {
+                    ns = n;
+                }
+            }
+            if row_any(bumped) {
+                let n = bump_normal(ns, s.uv, tangents.u, tangents.v, mat);
+                if bumped {
+                    ns = n;
+                }
+            }
         }
     }
     s.front = dot(ng, ray.dir) < 0.0;
@@ -240,10 +264,15 @@ fn offset_origin(p: vec3<f32>, n: vec3<f32>, m: vec3<f32>) -> vec3<f32> {
 
 // The texture colour at a surface (white without a texture).
 fn surface_texture(s: Surface, mat: Material) -> vec3<f32> {
-    if !TEXTURES || mat.texture == NO_TEXTURE {
-        return vec3<f32>(1.0);
+    let textured = TEXTURES && mat.texture != NO_TEXTURE;
+    var c = vec3<f32>(1.0);
+    if row_any(textured) {
+        let t = sample_filtered(mat.texture, s.uv, s.lod, mat.flags).rgb;
+        if textured {
+            c = t;
+        }
     }
-    return sample_filtered(mat.texture, s.uv, s.lod, mat.flags).rgb;
+    return c;
 }
 
 // A spot light's share of its colour in direction `from_light` (unit, from the light):
@@ -387,12 +416,16 @@ fn shade_quad(p0: Shaded, p1: Shaded, p2: Shaded, p3: Shaded, k0: mat2x3<f32>, k
         let r2 = light_ray(p2.s, q2, light, p2.live);
         let r3 = light_ray(p3.s, q3, light, p3.live);
         shadow_rays += u32(r0.lit) + u32(r1.lit) + u32(r2.lit) + u32(r3.lit);
-        let rays = Rays4(r0.origin, r0.dir, r1.origin, r1.dir, r2.origin, r2.dir, r3.origin, r3.dir, vec4<f32>(r0.t_max, r1.t_max, r2.t_max, r3.t_max), vec4<bool>(r0.lit, r1.lit, r2.lit, r3.lit));
-        let t = traverse_row4(rays, true);
-        color.a += shaded_term(p0, k0[1], r0, t.a);
-        color.b += shaded_term(p1, k1[1], r1, t.b);
-        color.c += shaded_term(p2, k2[1], r2, t.c);
-        color.d += shaded_term(p3, k3[1], r3, t.d);
+        let lit = vec4<bool>(r0.lit, r1.lit, r2.lit, r3.lit);
+        // The walk only where some lane of the row faces the light (see `shade_row`).
+        if row_any(any(lit)) {
+            let rays = Rays4(r0.origin, r0.dir, r1.origin, r1.dir, r2.origin, r2.dir, r3.origin, r3.dir, vec4<f32>(r0.t_max, r1.t_max, r2.t_max, r3.t_max), lit);
+            let t = traverse_row4(rays, true);
+            color.a += shaded_term(p0, k0[1], r0, t.a);
+            color.b += shaded_term(p1, k1[1], r1, t.b);
+            color.c += shaded_term(p2, k2[1], r2, t.c);
+            color.d += shaded_term(p3, k3[1], r3, t.d);
+        }
     }
     return color;
 }
@@ -407,8 +440,11 @@ fn shade_row(p: Shaded) -> vec3<f32> {
     for (var i = 0u; i < params.light_count; i++) {
         let r = light_ray(p.s, origin, light_at(i), p.live);
         shadow_rays += u32(r.lit);
-        let t = traverse_row1(r.origin, r.dir, r.t_max, true, r.lit);
-        color += shaded_term(p, k[1], r, t);
+        // The shadow walk only where some lane of the row faces the light.
+        if row_any(r.lit) {
+            let t = traverse_row1(r.origin, r.dir, r.t_max, true, r.lit);
+            color += shaded_term(p, k[1], r, t);
+        }
     }
     return color;
 }

@@ -34,6 +34,7 @@ mod scene_features;
 mod shaders;
 mod shading;
 mod shared_models;
+mod sparse_rows;
 mod study;
 mod view;
 mod watertight;
