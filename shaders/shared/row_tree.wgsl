@@ -25,8 +25,9 @@ fn row_step(ray: Ray, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool
         step.color = weight * params.background;
     }
     // The surface, material and shading only where some lane of the row needs them: the
-    // condition is the row's, so lavapipe branches over the block instead of running it
-    // with every lane masked off (docs/performance.md, eleventh stop).
+    // condition is the row's, so Mesa 25's lavapipe branches over the block; Mesa 22.3's
+    // runs it with every lane masked off but leaves its loops after one pass
+    // (docs/performance.md, eleventh stop).
     if row_any(found) {
         step.s = surface_cone(ray, hit_or_stand_in(hit), cone);
         step.mat = material_at(step.s.material);
