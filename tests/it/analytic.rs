@@ -188,11 +188,7 @@ fn each_analytic_kind_alone_matches_on_gpu_and_cpu() {
         for mirror in [false, true] {
             let scene = kinds_scene(objects, mirror);
             let cpu = common::cpu(&scene);
-            let lit = cpu
-                .srgb8()
-                .chunks(3)
-                .filter(|p| p.iter().any(|&c| c > 0))
-                .count();
+            let lit = common::lit_pixels(&cpu);
             assert!(lit > 150, "{name}: only {lit} pixels show an object");
             let gpu_image = common::render(&scene, Backend::Gpu(gpu));
             common::assert_images_close(

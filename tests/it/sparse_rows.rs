@@ -97,11 +97,7 @@ fn sparse_rows_match_on_gpu_and_cpu() {
         let scene = sparse_scene(mirror);
         let cpu = common::cpu(&scene);
         let pixels = (scene.image.width * scene.image.height) as usize;
-        let lit = cpu
-            .srgb8()
-            .chunks(3)
-            .filter(|p| p.iter().any(|&c| c > 0))
-            .count();
+        let lit = common::lit_pixels(&cpu);
         assert!(
             lit > 200 && lit < pixels / 3,
             "{lit} of {pixels} pixels show an object"
@@ -144,11 +140,7 @@ file = "assets/torus.obj"
     let frame = strahl::frame::frame(&scene, &buffers, 96, 64, 1, &scene.sampling);
     assert!(frame.features.quads, "not the quads' path");
     let cpu = common::cpu(&scene);
-    let lit = cpu
-        .srgb8()
-        .chunks(3)
-        .filter(|p| p.iter().any(|&c| c > 0))
-        .count();
+    let lit = common::lit_pixels(&cpu);
     assert!(lit > 100 && lit < 6144 / 4, "{lit} pixels show the mesh");
     let gpu_image = common::render(&scene, Backend::Gpu(gpu));
     common::assert_images_close("small-mesh", &gpu_image, &cpu, 0.1, 2, 0.999);

@@ -96,6 +96,16 @@ pub fn scene(path: &str) -> Scene {
 /// Linear RGB pixels of a render.
 pub type Rendered = strahl::image::Image;
 
+/// The pixels of `image` that are not black in 8-bit sRGB (on a black background: the
+/// pixels that show something).
+pub fn lit_pixels(image: &Rendered) -> usize {
+    image
+        .srgb8()
+        .chunks(3)
+        .filter(|p| p.iter().any(|&c| c > 0))
+        .count()
+}
+
 pub fn render(scene: &Scene, backend: Backend) -> Rendered {
     render_with(scene, backend, &RenderOptions::default())
 }
