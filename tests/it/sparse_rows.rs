@@ -10,6 +10,16 @@ use crate::common;
 use strahl::render::Backend;
 use strahl::scene::Scene;
 
+/// The two lights of both scenes: a point light and a directional one.
+const LIGHTS: &str = r#"[[lights]]
+type = "point"
+position = [3.0, 4.0, 8.0]
+color = [0.9, 0.9, 0.9]
+[[lights]]
+type = "directional"
+direction = [0.4, -0.6, -1.0]
+color = [0.5, 0.5, 0.5]"#;
+
 /// A grid of small objects: textured and bump-mapped spheres, cylinders, quads, meshes
 /// (the lamp and the torus of assets/) and a plane tilted so that it shows only in the bottom rows, lit by a
 /// point and a directional light; reflective to depth 3 when `mirror`.
@@ -43,14 +53,7 @@ diffuse = [0.9, 0.3, 0.2]
 specular = [0.5, 0.5, 0.5]
 shininess = 10.0
 reflect = {reflect}
-[[lights]]
-type = "point"
-position = [3.0, 4.0, 8.0]
-color = [0.9, 0.9, 0.9]
-[[lights]]
-type = "directional"
-direction = [0.4, -0.6, -1.0]
-color = [0.5, 0.5, 0.5]
+{LIGHTS}
 [[objects]]
 type = "plane"
 point = [0.0, -5.2, 0.0]
@@ -113,7 +116,8 @@ fn sparse_rows_match_on_gpu_and_cpu() {
 #[test]
 fn a_small_mesh_alone_matches_on_gpu_and_cpu() {
     let Some(gpu) = common::gpu() else { return };
-    let text = r#"
+    let text = format!(
+        r#"
 [image]
 width = 96
 height = 64
@@ -123,19 +127,13 @@ ambient = [0.1, 0.1, 0.1]
 position = [1.5, 1.0, 5.0]
 look_at = [0.0, 0.0, 0.0]
 fov = 50.0
-[[lights]]
-type = "point"
-position = [3.0, 4.0, 8.0]
-color = [0.9, 0.9, 0.9]
-[[lights]]
-type = "directional"
-direction = [0.4, -0.6, -1.0]
-color = [0.5, 0.5, 0.5]
+{LIGHTS}
 [[objects]]
 type = "mesh"
 file = "assets/torus.obj"
-"#;
-    let scene = Scene::from_toml(text, &common::root().join("small_mesh.toml")).unwrap();
+"#
+    );
+    let scene = Scene::from_toml(&text, &common::root().join("small_mesh.toml")).unwrap();
     let buffers = strahl::buffers::SceneBuffers::build(&scene, &Default::default()).unwrap();
     let frame = strahl::frame::frame(&scene, &buffers, 96, 64, 1, &scene.sampling);
     assert!(frame.features.quads, "not the quads' path");
