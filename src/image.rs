@@ -27,6 +27,15 @@ pub fn srgb_to_linear(x: f32) -> f32 {
     }
 }
 
+/// Decode an 8-bit sRGB value to linear: `srgb_to_linear(byte / 255)`, from a table of
+/// the 256 values (the CPU twin decodes every texel it reads; `powf` was a fifth of
+/// room.toml's frame).
+pub fn srgb8_to_linear(byte: u8) -> f32 {
+    static TABLE: std::sync::LazyLock<[f32; 256]> =
+        std::sync::LazyLock::new(|| std::array::from_fn(|b| srgb_to_linear(b as f32 / 255.0)));
+    TABLE[byte as usize]
+}
+
 /// Encode a linear value as an 8-bit sRGB value.
 pub fn linear_to_srgb8(x: f32) -> u8 {
     (linear_to_srgb(x) * 255.0 + 0.5) as u8
@@ -218,6 +227,7 @@ mod tests {
     fn srgb_curve_round_trips_and_reads_both_encodings() {
         for b in [0u8, 1, 10, 128, 254, 255] {
             assert_eq!(linear_to_srgb8(srgb_to_linear(b as f32 / 255.0)), b);
+            assert_eq!(srgb8_to_linear(b).to_bits(), srgb_to_linear(b as f32 / 255.0).to_bits());
         }
         let dir = std::env::temp_dir().join(format!("strahl-image-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -3,6 +3,7 @@
 //! Twin of `shaders/shared/texture.wgsl`.
 
 use super::SceneView;
+use crate::film::srgb8_to_linear;
 use crate::types::*;
 use glam::{Vec2, Vec3, Vec4};
 
@@ -10,14 +11,6 @@ use glam::{Vec2, Vec3, Vec4};
 pub const NO_LOD: f32 = -128.0;
 /// Grazing hits count as this cosine, so that the footprint stays finite.
 pub const MIN_COS: f32 = 1e-4;
-
-fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
 
 fn unpack4x8unorm(w: u32) -> Vec4 {
     let b = w.to_le_bytes();
@@ -48,16 +41,13 @@ pub fn texel(scene: &SceneView, info: &TextureInfo, x: i32, y: i32) -> Vec4 {
     let h = info.height as i32;
     let xi = wrap_index(x, w);
     let yi = wrap_index(y, h);
-    let c = unpack4x8unorm(scene.texels[(info.offset + (yi * w + xi) as u32) as usize]);
+    let word = scene.texels[(info.offset + (yi * w + xi) as u32) as usize];
     if info.flags & TEXTURE_SRGB != 0 {
-        Vec4::new(
-            srgb_to_linear(c.x),
-            srgb_to_linear(c.y),
-            srgb_to_linear(c.z),
-            c.w,
-        )
+        // The same values as decoding `unpack4x8unorm`'s, from a table.
+        let [r, g, b, a] = word.to_le_bytes();
+        Vec4::new(srgb8_to_linear(r), srgb8_to_linear(g), srgb8_to_linear(b), a as f32 / 255.0)
     } else {
-        c
+        unpack4x8unorm(word)
     }
 }
 

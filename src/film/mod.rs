@@ -130,7 +130,7 @@ impl Default for SamplingSettings {
 }
 
 /// The sRGB transfer curve (it lives with the images, in [`crate::image`]).
-pub use crate::image::{linear_to_srgb, linear_to_srgb8, srgb_to_linear};
+pub use crate::image::{linear_to_srgb, linear_to_srgb8, srgb_to_linear, srgb8_to_linear};
 pub use tables::{POISSON_PATTERNS, POISSON_POINTS, poisson_pattern, sample_table, strata};
 
 pub mod tables;

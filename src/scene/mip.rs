@@ -54,19 +54,14 @@ pub fn chain_texels(width: u32, height: u32) -> usize {
         .sum()
 }
 
-/// Linear values of the 256 sRGB-encoded bytes.
-fn srgb_table() -> [f32; 256] {
-    std::array::from_fn(|b| crate::film::srgb_to_linear(b as f32 / 255.0))
-}
-
 /// Level `k + 1` of a mip chain from level `k` (`width` x `height` texels): each texel
 /// the mean of the 2x2 block above it (clamped at odd edges), averaged in linear light
 /// for sRGB textures and re-encoded.
-fn next_level(texels: &[u32], width: u32, height: u32, srgb: bool, table: &[f32; 256]) -> Vec<u32> {
+fn next_level(texels: &[u32], width: u32, height: u32, srgb: bool) -> Vec<u32> {
     let (w, h) = ((width / 2).max(1), (height / 2).max(1));
     let decode = |byte: u8, channel: usize| -> f32 {
         if srgb && channel < 3 {
-            table[byte as usize]
+            crate::film::srgb8_to_linear(byte)
         } else {
             byte as f32 / 255.0
         }
@@ -101,12 +96,11 @@ fn next_level(texels: &[u32], width: u32, height: u32, srgb: bool, table: &[f32;
 /// Every level of a texture's mip chain after the full-size image, concatenated
 /// (level 1 first, down to 1x1), in the texel buffer's layout.
 pub fn mip_levels(texture: &Texture) -> Vec<u32> {
-    let table = srgb_table();
     let mut out = Vec::new();
     let (mut w, mut h) = (texture.width, texture.height);
     let mut level = texture.texels.clone();
     for _ in 1..level_count(texture.width, texture.height) {
-        level = next_level(&level, w, h, texture.srgb, &table);
+        level = next_level(&level, w, h, texture.srgb);
         (w, h) = ((w / 2).max(1), (h / 2).max(1));
         out.extend_from_slice(&level);
     }
