@@ -164,6 +164,9 @@ impl ImageWriter {
                 encoder.set_color(png::ColorType::Rgb);
                 encoder.set_depth(png::BitDepth::Eight);
                 encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+                // fdeflate's fast mode: a 640x480 render's default (`Balanced`) deflate
+                // took about 0.1 s of a cold start on one core.
+                encoder.set_compression(png::Compression::Fast);
                 let writer = encoder
                     .write_header()
                     .map_err(|e| write_err(&spec.path, e))?;
