@@ -81,6 +81,10 @@ pub struct Features {
     /// would run for every analytic object and surface (docs/performance.md).
     /// [`ALL_ANALYTIC_KINDS`] in the general shader.
     pub analytic_kinds: u32,
+    /// Some object is a mesh (the world mesh or an instance). Without, the shader holds
+    /// no triangle surface code, which lavapipe on Mesa 22.3 would run on the stand-in
+    /// surface of every row with a miss (docs/performance.md, twelfth stop).
+    pub meshes: bool,
     /// Some triangle has vertex attributes.
     pub vertex_attributes: bool,
     /// Some material has a colour texture.
@@ -129,6 +133,7 @@ impl Features {
             flat_instances: false,
             quads: false,
             analytic_kinds: ALL_ANALYTIC_KINDS,
+            meshes: true,
             vertex_attributes: true,
             textures: true,
             bump: true,
@@ -187,6 +192,7 @@ impl Features {
             flat,
             flat_instances: flat && buffers.instances > 0,
             analytic_kinds: analytic_kinds(buffers),
+            meshes: buffers.objects.iter().any(|o| o.kind == OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
             textures,
             bump,
@@ -230,6 +236,7 @@ impl Features {
             ("CYLINDERS", b(self.has_analytic(OBJECT_CYLINDER))),
             ("QUAD_SHAPES", b(self.has_analytic(OBJECT_QUAD))),
             ("PLANES", b(self.has_analytic(OBJECT_PLANE))),
+            ("MESHES", b(self.meshes)),
             ("VERTEX_ATTRIBUTES", b(self.vertex_attributes)),
             ("TEXTURES", b(self.textures)),
             ("BUMP", b(self.bump)),

@@ -286,7 +286,7 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
                 }
                 continue;
             }
-        } else if !TWO_LEVEL || blas_sp != NO_HIT {
+        } else if MESHES && (!TWO_LEVEL || blas_sp != NO_HIT) {
             for (var k = node.left_first; k < node.left_first + node.prim_count; k++) {
                 let tri = triangle_at(k);
                 let r = intersect_triangle(tri, o, d, result.hit.t);
@@ -301,7 +301,7 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
             // A top-level leaf holds one object.
             let k = node.left_first;
             let obj = object_at(k);
-            if obj.kind == OBJECT_MESH {
+            if MESHES && obj.kind == OBJECT_MESH {
                 o = to_object_point(obj, origin);
                 d = to_object_vector(obj, dir);
                 inv_d = safe_inverse(d);

@@ -23,6 +23,9 @@ override SPHERES: bool = true;
 override CYLINDERS: bool = true;
 override QUAD_SHAPES: bool = true;
 override PLANES: bool = true;
+// Some object is a mesh. Off (only analytic objects): the triangle surface code is
+// compiled out, which Mesa 22.3 would run on the stand-in hit of every row with a miss.
+override MESHES: bool = true;
 // Some triangle has vertex normals or UVs.
 override VERTEX_ATTRIBUTES: bool = true;
 // Some material has a colour texture.

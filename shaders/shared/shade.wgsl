@@ -146,11 +146,14 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
     var dpdv = vec3<f32>(0.0);
     // Each of the two kinds of surface only where some lane of the row has one (see
     // `row_step`), and in those lanes.
-    let on_mesh = !ANALYTIC || hit.prim != NO_HIT;
+    let on_mesh = !ANALYTIC || (MESHES && hit.prim != NO_HIT);
     var kinds = 1u;
-    if ANALYTIC {
+    if ANALYTIC && MESHES {
         // Bit 0: some lane's surface is on a mesh, bit 1: on an analytic object.
         kinds = row_or(select(2u, 1u, on_mesh));
+    } else if ANALYTIC {
+        // Only analytic objects: a stand-in hit (object 0) is one of them.
+        kinds = 2u;
     }
     if (kinds & 1u) != 0u {
         if on_mesh {

@@ -147,16 +147,17 @@ const CYLINDER: &str = "type = \"cylinder\"\nbase = [0.4, -0.2, 0.5]\ntop = [0.6
 const QUAD: &str = "type = \"quad\"\ncorner = [-1.5, -0.3, -1.5]\nedge_u = [3.0, 0.0, 0.0]\nedge_v = [0.0, 2.0, -0.5]";
 const PLANE: &str = "type = \"plane\"\npoint = [0.0, -0.3, 0.0]\nnormal = [0.0, 1.0, 0.0]";
 
+/// The features of `kinds_scene(objects)` without mirrors.
+fn features_of(objects: &[&str]) -> strahl::frame::Features {
+    let scene = kinds_scene(objects, false);
+    let buffers = strahl::buffers::SceneBuffers::build(&scene, &Default::default()).unwrap();
+    strahl::frame::frame(&scene, &buffers, 8, 8, 2, &scene.sampling).features
+}
+
 #[test]
 fn the_analytic_kinds_are_the_scenes() {
     use strahl::types::{OBJECT_CYLINDER, OBJECT_PLANE, OBJECT_QUAD, OBJECT_SPHERE};
-    let kinds = |objects: &[&str]| {
-        let scene = kinds_scene(objects, false);
-        let buffers = strahl::buffers::SceneBuffers::build(&scene, &Default::default()).unwrap();
-        strahl::frame::frame(&scene, &buffers, 8, 8, 2, &scene.sampling)
-            .features
-            .analytic_kinds
-    };
+    let kinds = |objects: &[&str]| features_of(objects).analytic_kinds;
     assert_eq!(kinds(&[SPHERE]), 1 << OBJECT_SPHERE);
     assert_eq!(
         kinds(&[CYLINDER, PLANE]),
@@ -167,6 +168,18 @@ fn the_analytic_kinds_are_the_scenes() {
         1 << OBJECT_QUAD | 1 << OBJECT_SPHERE | 1 << OBJECT_PLANE | 1 << OBJECT_CYLINDER
     );
     assert_eq!(kinds(&[]), 0);
+}
+
+/// `Features::meshes` (the `MESHES` constant, which compiles the triangle surface code
+/// out) is off exactly where a scene has analytic objects alone.
+#[test]
+fn the_meshes_feature_is_the_scenes() {
+    let meshes = |objects: &[&str]| features_of(objects).meshes;
+    let torus = "type = \"mesh\"\nfile = \"assets/torus.obj\"";
+    assert!(!meshes(&[SPHERE, PLANE]));
+    assert!(!meshes(&[QUAD]));
+    assert!(meshes(&[torus]));
+    assert!(meshes(&[SPHERE, torus]));
 }
 
 /// Each analytic kind alone, pairs of them and all four, with and without a ray tree:
