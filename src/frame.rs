@@ -9,7 +9,7 @@ use crate::types::{
     Params,
 };
 
-pub use crate::buffers::{FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
+pub use crate::buffers::{FLAT_GROUP, FLAT_GROUPED_MESHES, FLAT_GROUPS, FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
 
 /// Lights a scene has at most for the trace stage to read them from a uniform buffer
 /// (`LIGHT_TABLE_SIZE` in shaders/trace.wgsl: 16 KiB, the least uniform block size
@@ -68,6 +68,10 @@ pub struct Features {
     /// each mesh's rays into its space; without, the one mesh is the world mesh, walked
     /// in world space.
     pub flat_instances: bool,
+    /// With `flat_instances`: more meshes than [`FLAT_GROUPED_MESHES`], so that the flat
+    /// walks test the boxes of groups of [`FLAT_GROUP`] meshes first and a mesh's box
+    /// only where some ray of the row enters its group's (`SceneBuffers::flat_groups`).
+    pub flat_grouped: bool,
     /// With the row packets, each lane traces four pixels (the `main_quads` entry point
     /// of shaders/trace.wgsl; not a pipeline constant): one mesh in world space without
     /// a ray tree. Elsewhere each lane traces one pixel and its ray tree: on flat scenes
@@ -131,6 +135,7 @@ impl Features {
             packed_nodes: false,
             flat: false,
             flat_instances: false,
+            flat_grouped: false,
             quads: false,
             analytic_kinds: ALL_ANALYTIC_KINDS,
             meshes: true,
@@ -163,6 +168,7 @@ impl Features {
         Self {
             flat: self.flat && packets,
             flat_instances: self.flat_instances && packets,
+            flat_grouped: self.flat_grouped && packets,
             ..*self
         }
     }
@@ -191,6 +197,9 @@ impl Features {
             packed_nodes: (one_world_mesh || flat) && !buffers.packed_nodes.is_empty(),
             flat,
             flat_instances: flat && buffers.instances > 0,
+            flat_grouped: flat
+                && buffers.instances > 0
+                && buffers.flat_objects.len() - buffers.flat_analytic as usize > FLAT_GROUPED_MESHES,
             analytic_kinds: analytic_kinds(buffers),
             meshes: buffers.objects.iter().any(|o| o.kind == OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
@@ -231,6 +240,7 @@ impl Features {
             ("PACKED_NODES", b(self.packed_nodes)),
             ("FLAT", b(self.flat)),
             ("FLAT_INSTANCES", b(self.flat_instances)),
+            ("FLAT_GROUPED", b(self.flat_grouped)),
             ("ANALYTIC", b(self.analytic())),
             ("SPHERES", b(self.has_analytic(OBJECT_SPHERE))),
             ("CYLINDERS", b(self.has_analytic(OBJECT_CYLINDER))),

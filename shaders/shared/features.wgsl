@@ -14,6 +14,9 @@ override FLAT: bool = false;
 // With FLAT: some mesh is an instance (in its own space); off: the one mesh is the world
 // mesh, walked in world space.
 override FLAT_INSTANCES: bool = false;
+// With FLAT_INSTANCES: more meshes than FLAT_GROUPED_MESHES, so the flat walks test
+// the boxes of groups of FLAT_GROUP meshes first (shared/rows.wgsl, `entered_grouped`).
+override FLAT_GROUPED: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;
 // With ANALYTIC: which analytic kinds occur. The intersection and surface code of an

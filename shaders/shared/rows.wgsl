@@ -35,7 +35,11 @@ const FLAT_OBJECTS: u32 = 128u;
 // only where some ray of the row enters its box. On Mesa 22.3, whose llvmpipe runs every
 // branch (docs/performance.md), a test skipped with an `if` still costs its pass; the
 // walks instead loop over the bits of the entries entered, one pass for each.
-@group(0) @binding(95) var<uniform> flat_boxes: array<FlatBox, FLAT_OBJECTS>;
+// After the entries' boxes, FLAT_GROUPS group boxes (`SceneBuffers::flat_groups`), each
+// holding the boxes of FLAT_GROUP meshes, for FLAT_GROUPED (`entered_grouped`).
+const FLAT_GROUP: u32 = 8u;
+const FLAT_GROUPS: u32 = 12u;
+@group(0) @binding(95) var<uniform> flat_boxes: array<FlatBox, FLAT_OBJECTS + FLAT_GROUPS>;
 
 // Whether a ray (where `live`) enters entry `i`'s box before `t_max`. Twin:
 // `enters_flat` in src/cpu/bvh.rs.
@@ -54,6 +58,31 @@ fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, 
     return bits;
 }
 
+// `entered_flat` for meshes [first, first + n) (n at most 32) of the groups from `group`
+// (FLAT_GROUPED): only the meshes of groups whose box some ray of the row enters are
+// tested. A group's box holds its meshes' boxes, so the bits are `entered_flat`'s (on
+// Mesa 22.3, the box tests of 64 instances that a camera ray missed cost more than its
+// walk of the floor; docs/performance.md). Called by all lanes of the row together.
+fn entered_grouped(first: u32, n: u32, group: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    var groups = 0u;
+    for (var g = 0u; g * FLAT_GROUP < n; g++) {
+        groups |= select(0u, 1u << g, enters_flat(FLAT_OBJECTS + group + g, o, inv_d, t_max, live));
+    }
+    groups = row_or(groups);
+    var bits = 0u;
+    loop {
+        if groups == 0u {
+            break;
+        }
+        let g = firstTrailingBit(groups);
+        groups &= groups - 1u;
+        for (var k = g * FLAT_GROUP; k < min(n, (g + 1u) * FLAT_GROUP); k++) {
+            bits |= select(0u, 1u << k, enters_flat(first + k, o, inv_d, t_max, live));
+        }
+    }
+    return bits;
+}
+
 // The lowest entry of `bits` (31 when there is none, so that a pass over none reads
 // inside the table).
 fn first_entered(bits: u32) -> u32 {
@@ -63,7 +92,11 @@ fn first_entered(bits: u32) -> u32 {
 // The flat table's meshes this lane's ray enters, 32 to a `word`.
 fn entered_meshes(word: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
     let first = 32u * word;
-    return entered_flat(params.flat_analytic + first, min(params.flat_meshes - first, 32u), o, inv_d, t_max, live);
+    let n = min(params.flat_meshes - first, 32u);
+    if FLAT_GROUPED {
+        return entered_grouped(params.flat_analytic + first, n, (32u / FLAT_GROUP) * word, o, inv_d, t_max, live);
+    }
+    return entered_flat(params.flat_analytic + first, n, o, inv_d, t_max, live);
 }
 
 // The number of 32-mesh words of the flat table.

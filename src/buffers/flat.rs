@@ -19,6 +19,52 @@ pub const FLAT_MAX_MESHES: usize = 96;
 /// packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/rows.wgsl).
 pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + FLAT_MAX_MESHES;
 
+/// Meshes of the flat table under one group box: where a scene has more meshes than
+/// [`FLAT_GROUPED_MESHES`], the row walks test a group's box first and its meshes' boxes
+/// only where some ray of the row enters it (`FLAT_GROUP` in shaders/shared/rows.wgsl).
+pub const FLAT_GROUP: usize = 8;
+
+/// Group boxes in all ([`FlatTable::groups`]).
+pub const FLAT_GROUPS: usize = FLAT_MAX_MESHES / FLAT_GROUP;
+
+/// Meshes a flat scene has at most for its walks to test every mesh's box: with more,
+/// they test group boxes first (`Features::flat_grouped`). Measured on Mesa 22.3 (docs/
+/// performance.md, twelfth stop): 64 instances 1.17x faster with the groups, 25 0.98x,
+/// and example.toml (3 analytic objects, one mesh) 0.88x with groups of both kinds.
+pub const FLAT_GROUPED_MESHES: usize = 32;
+
+/// The box of a group of the flat table's entries: the union of `boxes`, unbounded
+/// where one of them is. A ray that enters some entry's box before `t_max` enters it
+/// before `t_max` too, in floating point as well: each slab distance is monotonic in
+/// the box's corner, so the group's interval holds the entry's.
+pub fn group_box(boxes: &[FlatBox]) -> FlatBox {
+    let mut g = FlatBox {
+        lo: [f32::INFINITY, f32::INFINITY, f32::INFINITY, 0.0],
+        hi: [f32::NEG_INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY, 0.0],
+    };
+    for b in boxes {
+        for a in 0..3 {
+            g.lo[a] = g.lo[a].min(b.lo[a]);
+            g.hi[a] = g.hi[a].max(b.hi[a]);
+        }
+        if b.lo[3] != 0.0 {
+            g.lo[3] = 1.0;
+        }
+    }
+    g
+}
+
+/// The group boxes of a table's meshes (`boxes`: the boxes of its meshes, in order):
+/// one for each [`FLAT_GROUP`] of them, [`FLAT_GROUPS`] in all (those past the meshes
+/// zero: no walk tests them).
+pub fn group_boxes(boxes: &[FlatBox]) -> Vec<FlatBox> {
+    let mut groups = vec![FlatBox::default(); FLAT_GROUPS];
+    for (g, chunk) in boxes.chunks(FLAT_GROUP).enumerate() {
+        groups[g] = group_box(chunk);
+    }
+    groups
+}
+
 /// Whether a scene with these objects may be listed in the flat table.
 pub fn fits(objects: &[Object]) -> bool {
     let analytic = objects.iter().filter(|o| o.kind != OBJECT_MESH).count();
@@ -70,6 +116,8 @@ pub struct FlatTable {
     pub boxes: Vec<FlatBox>,
     /// Analytic entries at the start.
     pub analytic: u32,
+    /// The group boxes of the meshes ([`group_boxes`]).
+    pub groups: Vec<FlatBox>,
 }
 
 /// The table of `objects` (as placed in the object buffer, each with its world box in
@@ -103,6 +151,7 @@ pub fn table(objects: &[Object], bounds: &[Option<Aabb>], packed_roots: &[u32]) 
             t.boxes.push(flat_box(bounds[i]));
         }
     }
+    t.groups = group_boxes(&t.boxes[t.analytic as usize..]);
     Some(t)
 }
 

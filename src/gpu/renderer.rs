@@ -103,18 +103,22 @@ impl<'a> GpuRenderer<'a> {
         }
         let geometry = Geometry::upload(ctx, buffers, &split, packets, &storage)?;
         // The row packets' flat walks read their object table from a uniform buffer of
-        // `FLAT_OBJECTS` (shared/rows.wgsl).
+        // `FLAT_OBJECTS`, and its boxes from one of `FLAT_OBJECTS` entries' boxes and
+        // then `FLAT_GROUPS` group boxes (shared/rows.wgsl).
         let flat_objects = packets.then(|| {
+            use crate::frame::{FLAT_GROUPS, FLAT_OBJECTS};
             let flat = frame.features.flat;
-            let (objects, boxes) = if flat {
-                (&buffers.flat_objects[..], &buffers.flat_boxes[..])
+            let mut boxes = vec![crate::types::FlatBox::default(); FLAT_OBJECTS];
+            let objects = if flat {
+                boxes[..buffers.flat_boxes.len()].copy_from_slice(&buffers.flat_boxes);
+                boxes.extend_from_slice(&buffers.flat_groups);
+                &buffers.flat_objects[..]
             } else {
-                (&[][..], &[][..])
+                &[][..]
             };
-            let n = crate::frame::FLAT_OBJECTS;
             (
-                uniform_table(device, "flat objects", objects, n),
-                uniform_table(device, "flat boxes", boxes, n),
+                uniform_table(device, "flat objects", objects, FLAT_OBJECTS),
+                uniform_table(device, "flat boxes", &boxes, FLAT_OBJECTS + FLAT_GROUPS),
             )
         });
         let lights = storage("lights", &non_empty(&buffers.lights))?;

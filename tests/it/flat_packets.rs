@@ -131,7 +131,8 @@ fn scene(max_depth: u32, extra: &str) -> Scene {
 }
 
 /// Whether `ctx` traces `scene` with the row packets, and whether the scene is flat.
-fn packets_and_flat(ctx: &GpuContext, scene: &Scene) -> (bool, bool) {
+/// The features of `scene` at its own size, depth and sampling.
+fn features(scene: &Scene) -> strahl::frame::Features {
     let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
     let frame = strahl::frame::frame(
         scene,
@@ -141,7 +142,12 @@ fn packets_and_flat(ctx: &GpuContext, scene: &Scene) -> (bool, bool) {
         scene.image.max_depth,
         &scene.sampling,
     );
-    (ctx.packets_for(&frame.features), frame.features.flat)
+    frame.features
+}
+
+fn packets_and_flat(ctx: &GpuContext, scene: &Scene) -> (bool, bool) {
+    let features = features(scene);
+    (ctx.packets_for(&features), features.flat)
 }
 
 /// Render `scene` on the packets, the per-lane walk and the CPU twin; compare images
@@ -309,12 +315,18 @@ fn instances_that_stay_instances_take_the_packets_and_match() {
             "depth {depth}"
         );
         assert_eq!(packets_and_flat(&no_lists, &scene), (false, true));
+        assert!(
+            !features(&scene).flat_grouped,
+            "10 meshes: every box tested"
+        );
         compare(&format!("kept-instances-{depth}"), &scene, &lists, &lanes);
     }
     // More meshes than one word of the row walks' bits (the meshes entered are found a
-    // word of 32 at a time), with a ray tree: still flat, the same image.
+    // word of 32 at a time), with a ray tree: still flat, the same image. Over
+    // FLAT_GROUPED_MESHES, so the row walks test the group boxes first.
     let wide = scene(2, &torus_instances(40));
     assert_eq!(packets_and_flat(&lists, &wide), (true, true));
+    assert!(features(&wide).flat_grouped, "40 meshes: group boxes first");
     compare("kept-instances-40", &wide, &lists, &lanes);
     // More meshes than the flat table holds: the top-level walk.
     let many = scene(0, &torus_instances(strahl::frame::FLAT_MAX_MESHES));

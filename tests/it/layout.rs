@@ -151,6 +151,8 @@ fn wgsl_constants_match_rust() {
         ("STACK_SIZE", U32(bvh::STACK_SIZE as u32)),
         ("TASK_STACK_SIZE", U32(trace::TASK_STACK_SIZE as u32)),
         ("FLAT_OBJECTS", U32(strahl::frame::FLAT_OBJECTS as u32)),
+        ("FLAT_GROUP", U32(strahl::frame::FLAT_GROUP as u32)),
+        ("FLAT_GROUPS", U32(strahl::frame::FLAT_GROUPS as u32)),
         (
             "LIGHT_TABLE_SIZE",
             U32(strahl::frame::LIGHT_TABLE_SIZE as u32),
