@@ -14,14 +14,31 @@
 // reads a uniform buffer at such an offset with one scalar load per word, a storage
 // buffer with a loop over the lanes per word (see shared/rows.wgsl, `flat_objects`).
 const LIGHT_TABLE_SIZE: u32 = 256u;
-@group(0) @binding(96) var<uniform> light_table: array<Light, LIGHT_TABLE_SIZE>;
+// Four words per light: with PACKETS the row loads a light two words a lane
+// (`row_light` in shared/rows.wgsl).
+@group(0) @binding(96) var<uniform> light_table: array<vec4<u32>, 4u * LIGHT_TABLE_SIZE>;
 
-// Light `i` (the same in every lane).
+// Light `i` (the same in every lane). With PACKETS, called by all lanes of the row
+// together (`row_light`).
 fn light_at(i: u32) -> Light {
     if LIGHT_TABLE {
-        return light_table[i];
+        if PACKETS {
+            return row_light(i);
+        }
+        return table_light(i);
     }
     return lights[i];
+}
+
+// Light `i` of `light_table`, read by this lane alone.
+fn table_light(i: u32) -> Light {
+    return light_of_words(array<vec4<u32>, 4>(light_table[4u * i], light_table[4u * i + 1u], light_table[4u * i + 2u], light_table[4u * i + 3u]));
+}
+
+// A light from its 16 words.
+fn light_of_words(w: array<vec4<u32>, 4>) -> Light {
+    let f = array<vec4<f32>, 4>(bitcast<vec4<f32>>(w[0]), bitcast<vec4<f32>>(w[1]), bitcast<vec4<f32>>(w[2]), bitcast<vec4<f32>>(w[3]));
+    return Light(f[0].xyz, w[0].w, f[1].xyz, w[1].w, f[2].xyz, f[2].w, f[3].x, w[3].y, w[3].z, w[3].w);
 }
 @group(0) @binding(11) var<storage, read_write> samples: array<Sample>;
 // Rays traced: shadow, secondary (the host knows the camera rays: one per sample).

@@ -27,6 +27,11 @@ fn traverse_row1(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool, li
     return traverse_live(origin, dir, t_max, shadow, live);
 }
 
+// Light `i` of the light table (trace.wgsl), read by this lane alone (a row of one).
+fn row_light(i: u32) -> Light {
+    return table_light(i);
+}
+
 // `x` itself (a row of one).
 fn row_or(x: u32) -> u32 {
     return x;

@@ -30,7 +30,26 @@ const PACKETS: bool = true;
 // loop over the lanes per word (Mesa 22.3's `emit_load_mem`; the two loads per object of
 // the earlier `object_words` view were 15% of room.toml's camera rays).
 const FLAT_OBJECTS: u32 = 128u;
-@group(0) @binding(99) var<uniform> flat_objects: array<Object, FLAT_OBJECTS>;
+// Read as four words per object by `row_flat_object`.
+@group(0) @binding(99) var<uniform> flat_objects: array<vec4<u32>, 4u * FLAT_OBJECTS>;
+
+// A 16-word record, the same in every lane, from lane k's words k (`w0`) and k + 8
+// (`w1`) of it: eight broadcasts each, as `row_node` hands out a node.
+fn row_record(w0: u32, w1: u32) -> array<vec4<u32>, 4> {
+    return array<vec4<u32>, 4>(
+        vec4<u32>(subgroupBroadcast(w0, 0u), subgroupBroadcast(w0, 1u), subgroupBroadcast(w0, 2u), subgroupBroadcast(w0, 3u)),
+        vec4<u32>(subgroupBroadcast(w0, 4u), subgroupBroadcast(w0, 5u), subgroupBroadcast(w0, 6u), subgroupBroadcast(w0, 7u)),
+        vec4<u32>(subgroupBroadcast(w1, 0u), subgroupBroadcast(w1, 1u), subgroupBroadcast(w1, 2u), subgroupBroadcast(w1, 3u)),
+        vec4<u32>(subgroupBroadcast(w1, 4u), subgroupBroadcast(w1, 5u), subgroupBroadcast(w1, 6u), subgroupBroadcast(w1, 7u)),
+    );
+}
+
+// Entry `i` of the flat table, the same in every lane (`lane`: this lane's index in the
+// row), loaded two words a lane (see `row_flat_box`). Called by all lanes together.
+fn row_flat_object(i: u32, lane: u32) -> Object {
+    let r = row_record(flat_objects[4u * i + (lane >> 2u)][lane & 3u], flat_objects[4u * i + 2u + (lane >> 2u)][lane & 3u]);
+    return Object(array<vec4<f32>, 3>(bitcast<vec4<f32>>(r[0]), bitcast<vec4<f32>>(r[1]), bitcast<vec4<f32>>(r[2])), r[3].x, r[3].y, r[3].z, r[3].w);
+}
 // The world box of each entry (`SceneBuffers::flat_boxes`): the flat walks test an entry
 // only where some ray of the row enters its box. On Mesa 22.3, whose llvmpipe runs every
 // branch (docs/performance.md), a test skipped with an `if` still costs its pass; the
@@ -39,21 +58,36 @@ const FLAT_OBJECTS: u32 = 128u;
 // holding the boxes of FLAT_GROUP meshes, for FLAT_GROUPED (`entered_grouped`).
 const FLAT_GROUP: u32 = 8u;
 const FLAT_GROUPS: u32 = 12u;
-@group(0) @binding(95) var<uniform> flat_boxes: array<FlatBox, FLAT_OBJECTS + FLAT_GROUPS>;
+// The boxes as `FlatBox`es of two words each (`lo`, `hi`), read by `row_flat_box`.
+@group(0) @binding(95) var<uniform> flat_boxes: array<vec4<f32>, 2u * (FLAT_OBJECTS + FLAT_GROUPS)>;
 
-// Whether a ray (where `live`) enters entry `i`'s box before `t_max`. Twin:
-// `enters_flat` in src/cpu/bvh.rs.
-fn enters_flat(i: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> bool {
-    let b = flat_boxes[i];
+// Box `i`, the same in every lane (`lane`: this lane's index in the row): lane k loads
+// word k and broadcasts hand the words to the others, as `row_node` does. The walks'
+// loops index the table by their counter, which Mesa 22.3's llvmpipe cannot tell is the
+// same in every lane, so it loads each word lane by lane; a whole box cost about as
+// much as its slab test (docs/performance.md, twelfth stop).
+fn row_flat_box(i: u32, lane: u32) -> FlatBox {
+    let w = flat_boxes[2u * i + (lane >> 2u)][lane & 3u];
+    return FlatBox(
+        vec4<f32>(subgroupBroadcast(w, 0u), subgroupBroadcast(w, 1u), subgroupBroadcast(w, 2u), subgroupBroadcast(w, 3u)),
+        vec4<f32>(subgroupBroadcast(w, 4u), subgroupBroadcast(w, 5u), subgroupBroadcast(w, 6u), subgroupBroadcast(w, 7u)),
+    );
+}
+
+// Whether a ray (where `live`) enters entry `i`'s box before `t_max`. Called by all
+// lanes of the row together (`row_flat_box`). Twin: `enters_flat` in src/cpu/bvh.rs.
+fn enters_flat(i: u32, lane: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> bool {
+    let b = row_flat_box(i, lane);
     return live && (b.lo.w != 0.0 || box_entry(b.lo.xyz, b.hi.xyz, o, inv_d, t_max) != T_INF);
 }
 
 // The entries [first, first + n) (n at most 32) whose box this lane's ray enters: bit k
-// for entry first + k.
+// for entry first + k. Called by all lanes of the row together (`row_flat_box`).
 fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    let lane = subgroupExclusiveAdd(1u) & 7u;
     var bits = 0u;
     for (var k = 0u; k < n; k++) {
-        bits |= select(0u, 1u << k, enters_flat(first + k, o, inv_d, t_max, live));
+        bits |= select(0u, 1u << k, enters_flat(first + k, lane, o, inv_d, t_max, live));
     }
     return bits;
 }
@@ -64,9 +98,10 @@ fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, 
 // Mesa 22.3, the box tests of 64 instances that a camera ray missed cost more than its
 // walk of the floor; docs/performance.md). Called by all lanes of the row together.
 fn entered_grouped(first: u32, n: u32, group: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    let lane = subgroupExclusiveAdd(1u) & 7u;
     var groups = 0u;
     for (var g = 0u; g * FLAT_GROUP < n; g++) {
-        groups |= select(0u, 1u << g, enters_flat(FLAT_OBJECTS + group + g, o, inv_d, t_max, live));
+        groups |= select(0u, 1u << g, enters_flat(FLAT_OBJECTS + group + g, lane, o, inv_d, t_max, live));
     }
     groups = row_or(groups);
     var bits = 0u;
@@ -77,7 +112,7 @@ fn entered_grouped(first: u32, n: u32, group: u32, o: vec3<f32>, inv_d: vec3<f32
         let g = firstTrailingBit(groups);
         groups &= groups - 1u;
         for (var k = g * FLAT_GROUP; k < min(n, (g + 1u) * FLAT_GROUP); k++) {
-            bits |= select(0u, 1u << k, enters_flat(first + k, o, inv_d, t_max, live));
+            bits |= select(0u, 1u << k, enters_flat(first + k, lane, o, inv_d, t_max, live));
         }
     }
     return bits;
@@ -114,6 +149,14 @@ fn entered_flat4(first: u32, n: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>,
 fn entered_meshes4(word: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
     return entered_meshes(word, r.o0, inv0, t_max.x, live.x) | entered_meshes(word, r.o1, inv1, t_max.y, live.y)
         | entered_meshes(word, r.o2, inv2, t_max.z, live.z) | entered_meshes(word, r.o3, inv3, t_max.w, live.w);
+}
+
+// Light `i` of the uniform light table (`light_table` in trace.wgsl, read as four words
+// per light), the same in every lane, two words a lane (see `row_flat_box`). Called by
+// all lanes of the row together.
+fn row_light(i: u32) -> Light {
+    let lane = subgroupExclusiveAdd(1u) & 7u;
+    return light_of_words(row_record(light_table[4u * i + (lane >> 2u)][lane & 3u], light_table[4u * i + 2u + (lane >> 2u)][lane & 3u]));
 }
 
 // Or and sum over the row's 8 lanes, from broadcasts of fixed lanes (register extracts
@@ -261,6 +304,7 @@ fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 
 // walks each mesh's packed BVH (in the mesh's space) up to each ray's nearest hit so far.
 // Shadow rays that are blocked ride along dead. Twin: `traverse_flat` in src/cpu/bvh.rs.
 fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
+    let lane = subgroupExclusiveAdd(1u) & 7u;
     var a0 = Trace(no_hit(r.t_max.x), 1.0);
     var a1 = Trace(no_hit(r.t_max.y), 1.0);
     var a2 = Trace(no_hit(r.t_max.z), 1.0);
@@ -276,7 +320,7 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     loop {
         if bits != 0u {
             let i = first_entered(bits);
-            let obj = flat_objects[i];
+            let obj = row_flat_object(i, lane);
             live.x = live.x && !cross_analytic(obj, obj.root, r.o0, r.d0, shadow, &a0);
             live.y = live.y && !cross_analytic(obj, obj.root, r.o1, r.d1, shadow, &a1);
             live.z = live.z && !cross_analytic(obj, obj.root, r.o2, r.d2, shadow, &a2);
@@ -292,7 +336,7 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     }
     if !FLAT_INSTANCES {
         // The world mesh alone, in world space.
-        let w = flat_objects[params.flat_analytic];
+        let w = row_flat_object(params.flat_analytic, lane);
         let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
         let m = traverse_packet4(w.root, NO_MATERIAL, Rays4(r.o0, r.d0, r.o1, r.d1, r.o2, r.d2, r.o3, r.d3, t_max, live), shadow);
         return Trace4(join_flat(a0, m.a, w.flags), join_flat(a1, m.b, w.flags), join_flat(a2, m.c, w.flags), join_flat(a3, m.d, w.flags));
@@ -303,7 +347,7 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     var meshes = row_or(entered_meshes4(0u, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
     loop {
         if meshes != 0u {
-            let obj = flat_objects[params.flat_analytic + 32u * word + first_entered(meshes)];
+            let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
             let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
             let o0 = to_object_point(obj, r.o0);
             let o1 = to_object_point(obj, r.o1);
@@ -391,6 +435,7 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
 
 // `traverse_flat4` with one ray per lane.
 fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
+    let lane = subgroupExclusiveAdd(1u) & 7u;
     var a = Trace(no_hit(t_max), 1.0);
     var alive = live;
     let inv_d = safe_inverse(d);
@@ -399,7 +444,7 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     var bits = row_or(entered_flat(0u, params.flat_analytic, o, inv_d, t_max, alive));
     loop {
         if bits != 0u {
-            let obj = flat_objects[first_entered(bits)];
+            let obj = row_flat_object(first_entered(bits), lane);
             alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
         }
         bits &= bits - 1u;
@@ -413,7 +458,7 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     }
     if !FLAT_INSTANCES {
         // The world mesh alone, in world space.
-        let w = flat_objects[params.flat_analytic];
+        let w = row_flat_object(params.flat_analytic, lane);
         return join_flat(a, traverse_packet1(w.root, NO_MATERIAL, o, d, a.hit.t, alive, shadow), w.flags);
     }
     // The meshes some ray of the row enters before its nearest hit so far, one word of
@@ -422,7 +467,7 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     var meshes = row_or(entered_meshes(0u, o, inv_d, a.hit.t, alive));
     loop {
         if meshes != 0u {
-            let obj = flat_objects[params.flat_analytic + 32u * word + first_entered(meshes)];
+            let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
             let m = traverse_packet1(obj.root, obj.material, to_object_point(obj, o), to_object_vector(obj, d), a.hit.t, alive, shadow);
             a = join_flat(a, m, obj.flags);
             alive = alive && !(shadow && a.transmittance == 0.0);

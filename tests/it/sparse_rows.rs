@@ -143,3 +143,49 @@ file = "assets/torus.obj"
     let gpu_image = common::render(&scene, Backend::Gpu(gpu));
     common::assert_images_close("small-mesh", &gpu_image, &cpu, 0.1, 2, 0.999);
 }
+
+/// Every kind of light, each field of it used (inverse-square falloff, a spot light's
+/// cones), on the rows' path with a ray tree (a mirror sphere on a plane) and on the
+/// quads' (the torus alone): the row reads each light two words a lane and hands the
+/// words out with broadcasts (`row_light`), and the images match the twin's.
+#[test]
+fn every_kind_of_light_read_by_the_row_matches() {
+    let Some(gpu) = common::gpu() else { return };
+    let lights = r#"[[lights]]
+type = "point"
+position = [2.0, 3.0, 2.0]
+color = [4.0, 3.0, 2.0]
+falloff = "inverse_square"
+[[lights]]
+type = "spot"
+position = [-1.0, 3.0, 1.0]
+direction = [0.3, -1.0, -0.2]
+inner_angle = 15.0
+outer_angle = 35.0
+color = [0.6, 0.8, 1.0]
+[[lights]]
+type = "directional"
+direction = [-0.3, -1.0, -0.5]
+color = [0.3, 0.3, 0.2]"#;
+    let sphere_on_plane = "[materials.mirror]\ndiffuse = [0.3, 0.2, 0.1]\nreflect = 0.5\n[[objects]]\ntype = \"sphere\"\ncenter = [0.0, 0.6, 0.0]\nradius = 0.6\nmaterial = \"mirror\"\n[[objects]]\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]";
+    let torus = "[[objects]]\ntype = \"mesh\"\nfile = \"assets/torus.obj\"";
+    for (name, objects, quads) in [("rows", sphere_on_plane, false), ("quads", torus, true)] {
+        let text = format!(
+            "[image]\nwidth = 96\nheight = 64\nbackground = [0.0, 0.0, 0.0]\nambient = [0.05, 0.05, 0.05]\nmax_depth = 2\n[camera]\nposition = [1.5, 1.6, 4.0]\nlook_at = [0.0, 0.3, 0.0]\nfov = 50.0\n{lights}\n{objects}\n"
+        );
+        let scene = Scene::from_toml(&text, &common::root().join("lights.toml")).unwrap();
+        let buffers = strahl::buffers::SceneBuffers::build(&scene, &Default::default()).unwrap();
+        let frame = strahl::frame::frame(&scene, &buffers, 96, 64, 2, &scene.sampling);
+        assert_eq!(frame.features.quads, quads, "{name}: the path");
+        assert!(
+            frame.features.light_table,
+            "{name}: the lights in the table"
+        );
+        assert!(frame.features.allows_packets(), "{name}: the row packets");
+        let cpu = common::cpu(&scene);
+        let lit = common::lit_pixels(&cpu);
+        assert!(lit > 300, "{name}: {lit} pixels lit");
+        let gpu_image = common::render(&scene, Backend::Gpu(gpu));
+        common::assert_images_close(&format!("lights-{name}"), &gpu_image, &cpu, 0.1, 2, 0.999);
+    }
+}
