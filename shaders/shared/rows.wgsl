@@ -24,13 +24,15 @@ const PACKETS: bool = true;
 // The objects of a flat scene (at most FLAT_OBJECTS; src/buffers/flat.rs): its
 // `params.flat_analytic` analytic objects, each with `root` its index in `objects`, then
 // its `params.flat_meshes` meshes (the world mesh, instances), each with `root` its packed
-// root and `flags` its index in `objects`. A uniform buffer, for the flat walks' loops:
-// the loop index is the same in every lane, and llvmpipe reads a uniform buffer at a
-// lane-invariant offset with one scalar load per word, where a storage buffer costs a
-// loop over the lanes per word (Mesa 22.3's `emit_load_mem`; the two loads per object of
-// the earlier `object_words` view were 15% of room.toml's camera rays).
+// root and `flags` its index in `objects`. A uniform buffer, for the flat walks' loops,
+// whose index is the same in every lane: Mesa 22.3's llvmpipe reads a storage buffer
+// with a loop over the lanes per word (`emit_load_mem`; the two loads per object of the
+// earlier `object_words` view were 15% of room.toml's camera rays) and a uniform buffer
+// lane by lane at a loop's index (one scalar load per word probably only at a constant
+// offset: `nir_src_is_always_uniform`). So the row reads an entry two words a lane and hands
+// them out (`row_flat_object`; docs/performance.md, twelfth stop).
 const FLAT_OBJECTS: u32 = 128u;
-// Read as four words per object by `row_flat_object`.
+// Four words per object.
 @group(0) @binding(99) var<uniform> flat_objects: array<vec4<u32>, 4u * FLAT_OBJECTS>;
 
 // A 16-word record, the same in every lane, from lane k's words k (`w0`) and k + 8
