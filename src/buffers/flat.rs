@@ -278,4 +278,31 @@ mod tests {
         assert!(table(&meshes[1..], &vec![None; meshes.len() - 1], &roots[1..]).is_some());
         assert!(table(&[], &[], &[]).is_none());
     }
+
+    #[test]
+    fn group_boxes_hold_their_meshes_boxes() {
+        let boxes: Vec<FlatBox> = (0..20)
+            .map(|i| {
+                let c = Vec3::new(i as f32 * 1.5 - 9.0, (i % 3) as f32, -(i as f32) * 0.25);
+                flat_box(Some(Aabb {
+                    min: c - 0.3,
+                    max: c + Vec3::splat(0.2 + i as f32 * 0.01),
+                }))
+            })
+            .collect();
+        let groups = group_boxes(&boxes);
+        assert_eq!(groups.len(), FLAT_GROUPS);
+        for (i, b) in boxes.iter().enumerate() {
+            let g = &groups[i / FLAT_GROUP];
+            for a in 0..3 {
+                assert!(g.lo[a] <= b.lo[a] && g.hi[a] >= b.hi[a], "mesh {i}, axis {a}");
+            }
+        }
+        // Each group is the tightest box around its meshes: a corner of it is one of theirs.
+        assert_eq!(groups[2].lo[0], boxes[16].lo[0]);
+        assert_eq!(groups[2].hi[0], boxes[19].hi[0]);
+        assert_eq!(groups[3], FlatBox::default(), "no meshes past the 20th");
+        let unbounded = group_box(&[boxes[0], flat_box(None)]);
+        assert_eq!(unbounded.lo[3], 1.0, "a group with an unbounded entry is unbounded");
+    }
 }
