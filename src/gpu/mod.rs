@@ -116,13 +116,14 @@ fn switch(name: &str, default: bool) -> bool {
 }
 
 /// Whether the row packets should walk a flat scene's mesh instances as a list (each
-/// instance in turn) on a driver of this `driver_info`: where lavapipe loads a storage
-/// buffer lane by lane (Mesa 22 and before), which the per-lane top-level walk pays at
-/// every node, the list was 1.27x faster on 25 dragon instances; on Mesa 25 the per-lane
-/// walk was 1.7x faster (docs/performance.md). `STRAHL_INSTANCE_LISTS=0|1` decides
-/// instead, for measuring.
-pub fn instance_lists_suit(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
-    switch("INSTANCE_LISTS", storage_lane_by_lane(device_type, driver_info))
+/// instance entered in turn, in row packets) on a device of `device_type`: on lavapipe
+/// (a CPU adapter), where the list was 1.27x faster than the per-lane top-level walk on
+/// Mesa 22.3 at the fourth stop and, since the row loads of the twelfth, 1.2x to 1.6x
+/// faster on Mesa 25 as well (it was 1.7x slower there before them; docs/performance.md,
+/// thirteenth stop). Not measured on a GPU, whose lanes walk alone as before.
+/// `STRAHL_INSTANCE_LISTS=0|1` decides instead, for measuring.
+pub fn instance_lists_suit(device_type: wgpu::DeviceType) -> bool {
+    switch("INSTANCE_LISTS", device_type == wgpu::DeviceType::Cpu)
 }
 
 /// Whether the trace stage should read the geometry arrays (BVH nodes, triangles, their
@@ -217,7 +218,7 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
-        let instance_lists = instance_lists_suit(info.device_type, &info.driver_info);
+        let instance_lists = instance_lists_suit(info.device_type);
         let geometry_textures = geometry_textures_suit(info.device_type, &info.driver_info);
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
@@ -411,18 +412,14 @@ mod tests {
     use wgpu::DeviceType::{Cpu, DiscreteGpu, IntegratedGpu};
 
     #[test]
-    fn instance_lists_suit_lavapipe_on_mesa_22_and_before_only() {
+    fn instance_lists_suit_lavapipe_only() {
         if std::env::var_os("STRAHL_INSTANCE_LISTS").is_some() {
-            return; // decided by the variable, not the driver
+            return; // decided by the variable, not the device
         }
         use super::instance_lists_suit as suit;
-        assert!(suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"));
-        assert!(suit(Cpu, "Mesa 21.2.6"));
-        assert!(!suit(Cpu, "Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"));
-        assert!(!suit(Cpu, "Mesa 23.1.0"));
-        assert!(!suit(DiscreteGpu, "560.35.03"));
-        assert!(!suit(IntegratedGpu, "Mesa 22.3.6"), "a GPU on Mesa 22");
-        assert!(!suit(Cpu, ""));
+        assert!(suit(Cpu));
+        assert!(!suit(DiscreteGpu));
+        assert!(!suit(IntegratedGpu));
     }
 
     #[test]
