@@ -35,15 +35,21 @@ const FLAT_OBJECTS: u32 = 128u;
 // Four words per object.
 @group(0) @binding(99) var<uniform> flat_objects: array<vec4<u32>, 4u * FLAT_OBJECTS>;
 
-// A 16-word record, the same in every lane, from lane k's words k (`w0`) and k + 8
-// (`w1`) of it: eight broadcasts each, as `row_node` hands out a node.
-fn row_record(w0: u32, w1: u32) -> array<vec4<u32>, 4> {
-    return array<vec4<u32>, 4>(
-        vec4<u32>(subgroupBroadcast(w0, 0u), subgroupBroadcast(w0, 1u), subgroupBroadcast(w0, 2u), subgroupBroadcast(w0, 3u)),
-        vec4<u32>(subgroupBroadcast(w0, 4u), subgroupBroadcast(w0, 5u), subgroupBroadcast(w0, 6u), subgroupBroadcast(w0, 7u)),
-        vec4<u32>(subgroupBroadcast(w1, 0u), subgroupBroadcast(w1, 1u), subgroupBroadcast(w1, 2u), subgroupBroadcast(w1, 3u)),
-        vec4<u32>(subgroupBroadcast(w1, 4u), subgroupBroadcast(w1, 5u), subgroupBroadcast(w1, 6u), subgroupBroadcast(w1, 7u)),
+// Lanes 0-7's `w`, the same in every lane: eight broadcasts of fixed lanes (register
+// extracts on llvmpipe). How the row hands out what its lanes loaded a word each.
+fn row_eight(w: u32) -> array<vec4<u32>, 2> {
+    return array<vec4<u32>, 2>(
+        vec4<u32>(subgroupBroadcast(w, 0u), subgroupBroadcast(w, 1u), subgroupBroadcast(w, 2u), subgroupBroadcast(w, 3u)),
+        vec4<u32>(subgroupBroadcast(w, 4u), subgroupBroadcast(w, 5u), subgroupBroadcast(w, 6u), subgroupBroadcast(w, 7u)),
     );
+}
+
+// A 16-word record, the same in every lane, from lane k's words k (`w0`) and k + 8
+// (`w1`) of it (`row_eight` of each).
+fn row_record(w0: u32, w1: u32) -> array<vec4<u32>, 4> {
+    let a = row_eight(w0);
+    let b = row_eight(w1);
+    return array<vec4<u32>, 4>(a[0], a[1], b[0], b[1]);
 }
 
 // Entry `i` of the flat table, the same in every lane (`lane`: this lane's index in the
@@ -69,11 +75,8 @@ const FLAT_GROUPS: u32 = 12u;
 // same in every lane, so it loads each word lane by lane; a whole box cost about as
 // much as its slab test (docs/performance.md, twelfth stop).
 fn row_flat_box(i: u32, lane: u32) -> FlatBox {
-    let w = flat_boxes[2u * i + (lane >> 2u)][lane & 3u];
-    return FlatBox(
-        vec4<f32>(subgroupBroadcast(w, 0u), subgroupBroadcast(w, 1u), subgroupBroadcast(w, 2u), subgroupBroadcast(w, 3u)),
-        vec4<f32>(subgroupBroadcast(w, 4u), subgroupBroadcast(w, 5u), subgroupBroadcast(w, 6u), subgroupBroadcast(w, 7u)),
-    );
+    let r = row_eight(bitcast<u32>(flat_boxes[2u * i + (lane >> 2u)][lane & 3u]));
+    return FlatBox(bitcast<vec4<f32>>(r[0]), bitcast<vec4<f32>>(r[1]));
 }
 
 // Whether a ray (where `live`) enters entry `i`'s box before `t_max`. Called by all
@@ -194,11 +197,8 @@ fn add_row_rays(counter: u32, n: u32) {
 
 // Packed node `i`, the same in every lane; `lane` is this lane's index in the row.
 fn row_node(i: u32, lane: u32) -> PackedNode {
-    let w = packed_node_word(i, lane);
-    return PackedNode(
-        vec4<u32>(subgroupBroadcast(w, 0u), subgroupBroadcast(w, 1u), subgroupBroadcast(w, 2u), subgroupBroadcast(w, 3u)),
-        vec4<u32>(subgroupBroadcast(w, 4u), subgroupBroadcast(w, 5u), subgroupBroadcast(w, 6u), subgroupBroadcast(w, 7u)),
-    );
+    let r = row_eight(packed_node_word(i, lane));
+    return PackedNode(r[0], r[1]);
 }
 
 // Triangle `i`, the same in every lane: lanes 0-7 load v0, v1 and the x and y of v2
