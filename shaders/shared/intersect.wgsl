@@ -104,14 +104,36 @@ fn intersect_triangle(tri: Triangle, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> 
     return vec3<f32>(select(T_INF, t, hit), v * inv_det, w * inv_det);
 }
 
-// The two roots of a t^2 + 2 b t + c = 0 (t0 <= t1), or T_INF twice when there are none.
-fn quadratic_roots(a: f32, b: f32, c: f32) -> vec2<f32> {
-    let disc = b * b - a * c;
+// The two roots of a t^2 + 2 b t + c = 0 (t0 <= t1), or T_INF twice when there are none,
+// for a ray against the unit sphere (or circle): `l2` is the squared distance of the
+// ray's closest point from the centre, |o - (b / a) d|^2, which gives the discriminant
+// without b^2 - a c's cancellation, and the second root is c / q (Ray Tracing Gems,
+// 2019, ch. 7). Twin: `unit_roots` in src/cpu/intersect.rs.
+fn unit_roots(a: f32, b: f32, c: f32, l2: f32) -> vec2<f32> {
+    let disc = a * (1.0 - l2);
     if disc < 0.0 || a == 0.0 {
         return vec2<f32>(T_INF, T_INF);
     }
-    let s = sqrt(disc);
-    return vec2<f32>((-b - s) / a, (-b + s) / a);
+    let q = -b - select(sqrt(disc), -sqrt(disc), b < 0.0);
+    let t0 = q / a;
+    let t1 = select(c / q, t0, q == 0.0);
+    return vec2<f32>(min(t0, t1), max(t0, t1));
+}
+
+// `unit_roots` of a ray o + t d against the unit sphere.
+fn sphere_roots(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
+    let a = dot(d, d);
+    let b = dot(o, d);
+    let l = o - (b / a) * d;
+    return unit_roots(a, b, dot(o, o) - 1.0, dot(l, l));
+}
+
+// `unit_roots` of a ray's x and y against the unit circle (the infinite cylinder).
+fn circle_roots(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
+    let a = dot(d.xy, d.xy);
+    let b = dot(o.xy, d.xy);
+    let l = o.xy - (b / a) * d.xy;
+    return unit_roots(a, b, dot(o.xy, o.xy) - 1.0, dot(l, l));
 }
 
 // Every crossing of an analytic primitive's surfaces, in object space: up to four
@@ -126,13 +148,13 @@ fn analytic_crossings(kind: u32, flags: u32, o: vec3<f32>, d: vec3<f32>) -> Cros
     switch kind {
         case OBJECT_SPHERE: {
             if SPHERES {
-                let r = quadratic_roots(dot(d, d), dot(o, d), dot(o, o) - 1.0);
+                let r = sphere_roots(o, d);
                 c.t = vec4<f32>(r.x, r.y, T_INF, T_INF);
             }
         }
         case OBJECT_CYLINDER: {
             if CYLINDERS {
-                let r = quadratic_roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - 1.0);
+                let r = circle_roots(o, d);
                 let z0 = o.z + r.x * d.z;
                 let z1 = o.z + r.y * d.z;
                 c.t.x = select(T_INF, r.x, z0 >= 0.0 && z0 <= 1.0);

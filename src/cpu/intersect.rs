@@ -179,14 +179,39 @@ impl TriangleRay {
     }
 }
 
-/// The roots of a t² + 2 b t + c = 0 (t0 <= t1), or [`T_INF`] twice.
-pub fn quadratic_roots(a: f32, b: f32, c: f32) -> Vec2 {
-    let disc = b * b - a * c;
+/// The roots of a t² + 2 b t + c = 0 (t0 <= t1), or [`T_INF`] twice, for a ray against
+/// the unit sphere (or circle) about the origin: `l2` is the squared distance of the
+/// ray's closest point from the centre, |o - (b / a) d|², from which the discriminant is
+/// taken (a (1 - l2), exact where b² - a c cancels for a far ray), and the root that
+/// b's sign makes a sum is taken as is, the other as c / q (Haines et al., "Precision
+/// Improvements for Ray/Sphere Intersection", Ray Tracing Gems, 2019). The textbook form
+/// put a far sphere's hits up to 3e-4 of its radius inside it, and its shadow rays hit it
+/// again (speckled shadows). Twin of `unit_roots` in shaders/shared/intersect.wgsl.
+pub fn unit_roots(a: f32, b: f32, c: f32, l2: f32) -> Vec2 {
+    let disc = a * (1.0 - l2);
     if disc < 0.0 || a == 0.0 {
         return Vec2::splat(T_INF);
     }
     let s = disc.sqrt();
-    Vec2::new((-b - s) / a, (-b + s) / a)
+    let q = -b - if b < 0.0 { -s } else { s };
+    let t0 = q / a;
+    let t1 = if q == 0.0 { t0 } else { c / q };
+    Vec2::new(t0.min(t1), t0.max(t1))
+}
+
+/// [`unit_roots`] of a ray o + t d against the unit sphere.
+fn sphere_roots(o: Vec3, d: Vec3) -> Vec2 {
+    let (a, b) = (d.dot(d), o.dot(d));
+    let l = o - (b / a) * d;
+    unit_roots(a, b, o.dot(o) - 1.0, l.dot(l))
+}
+
+/// [`unit_roots`] of a ray's x and y against the unit circle (the infinite cylinder).
+fn circle_roots(o: Vec3, d: Vec3) -> Vec2 {
+    let (o, d) = (o.truncate(), d.truncate());
+    let (a, b) = (d.dot(d), o.dot(d));
+    let l = o - (b / a) * d;
+    unit_roots(a, b, o.dot(o) - 1.0, l.dot(l))
 }
 
 /// Up to four candidate crossings (t, part) of an analytic primitive's surfaces.
@@ -206,15 +231,11 @@ pub fn analytic_crossings(kind: u32, flags: u32, o: Vec3, d: Vec3) -> Crossings 
     };
     match kind {
         OBJECT_SPHERE => {
-            let r = quadratic_roots(d.dot(d), o.dot(d), o.dot(o) - 1.0);
+            let r = sphere_roots(o, d);
             c.t = Vec4::new(r.x, r.y, T_INF, T_INF);
         }
         OBJECT_CYLINDER => {
-            let r = quadratic_roots(
-                d.x * d.x + d.y * d.y,
-                o.x * d.x + o.y * d.y,
-                o.x * o.x + o.y * o.y - 1.0,
-            );
+            let r = circle_roots(o, d);
             let z0 = o.z + r.x * d.z;
             let z1 = o.z + r.y * d.z;
             c.t.x = if (0.0..=1.0).contains(&z0) {
@@ -287,6 +308,35 @@ pub fn to_world_vector(obj: &Object, v: Vec3) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Camera rays at a small sphere far from the camera (object space: the unit sphere
+    /// seen from 47 radii) land on it: the textbook roots put them up to 3e-4 inside, enough
+    /// for the shadow rays leaving them to hit the sphere again.
+    #[test]
+    fn far_sphere_hits_lie_on_the_sphere() {
+        let (centre, radius) = (Vec3::new(-0.5, 0.35, 2.0), 0.3);
+        let camera = Vec3::new(0.0, 6.0, 14.0);
+        let o = (camera - centre) / radius;
+        let mut worst = 0.0f32;
+        for i in 0..40 {
+            for j in 0..40 {
+                let (theta, phi) = (0.1 + 1.4 * i as f32 / 40.0, std::f32::consts::TAU * j as f32 / 40.0);
+                let on = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+                if on.dot(o) <= 0.05 {
+                    continue; // not seen from the camera
+                }
+                let d = (centre + radius * on - camera).normalize() / radius;
+                let c = analytic_crossings(OBJECT_SPHERE, 0, o, d);
+                assert!(c.t.x < T_INF, "a ray aimed at the sphere misses it");
+                worst = worst.max(((o + c.t.x * d).length() - 1.0).abs());
+                // A ray leaving the surface point outwards does not cross it again.
+                let p = o + c.t.x * d;
+                let out = analytic_crossings(OBJECT_SPHERE, 0, p * (1.0 + 1e-4), on / radius);
+                assert!(out.t.x <= 0.0 && out.t.y <= 0.0, "{:?}", out.t);
+            }
+        }
+        assert!(worst < 2e-5, "hits {worst} of the radius off the sphere");
+    }
 
     #[test]
     fn triangle_hit_and_miss() {
