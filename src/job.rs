@@ -58,9 +58,9 @@ impl BackendChoice {
 
 /// Whether `--backend auto` renders on the CPU twin although an adapter opened: on a CPU
 /// adapter (lavapipe), where the twin measured faster on every scene on Debian 12's Mesa
-/// 22.3 and on most on Mesa 25 (docs/performance.md, eighth to eleventh stops; the GPU
-/// path ahead on bump, planet, reflection and water there), and pays no shader compile (which
-/// alone outlasts the twin's whole render of planet.toml).
+/// 22.3 and on most on Mesa 25 (docs/performance.md, eighth to thirteenth stops; at the
+/// thirteenth the GPU path level or ahead on 8 of 13 scenes there, by 1.17x at most), and
+/// pays no shader compile (which alone outlasts the twin's whole render of planet.toml).
 /// `STRAHL_AUTO_GPU=1` keeps the adapter (for measuring it, and for testing the fallback).
 pub fn auto_prefers_cpu(ctx: &GpuContext) -> bool {
     ctx.info.device_type == wgpu::DeviceType::Cpu
