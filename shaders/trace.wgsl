@@ -343,11 +343,17 @@ fn write_sample(id: vec2<u32>, s: u32, at: vec2<f32>, c: vec3<f32>, aov: AovSamp
         film_sums[slot] = sample_added(film_sums[slot], filter_weight(at, center), c, aov);
         return;
     }
-    let k = (id.y * tile.trace_size.x + id.x) * tile.sample_count + s;
+    let k = sample_index(id, s);
     samples[k] = Sample(at.x, at.y, c.r, c.g, c.b);
     if AOVS {
         aov_samples[k] = aov;
     }
+}
+
+// The index of sample `s` of window pixel `id` in `samples` (and the wavefront's
+// `wave_hits`).
+fn sample_index(id: vec2<u32>, s: u32) -> u32 {
+    return (id.y * tile.trace_size.x + id.x) * tile.sample_count + s;
 }
 
 // With FILM_IN_TRACE: add the sums of `slot` to the film at window pixel `id`, if inside

@@ -42,6 +42,11 @@ fn row_any(b: bool) -> bool {
     return b;
 }
 
+// Always (a row of one).
+fn row_first() -> bool {
+    return true;
+}
+
 // `n` itself (a row of one).
 fn row_total(n: u32) -> u32 {
     return n;

@@ -18,7 +18,11 @@ struct RowStep {
 }
 
 fn row_step(ray: Ray, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool) -> RowStep {
-    let hit = traverse_row1(ray.origin, ray.dir, T_INF, false, has).hit;
+    return row_shade(ray, traverse_row1(ray.origin, ray.dir, T_INF, false, has).hit, has, cone, weight, first);
+}
+
+// `row_step` for the ray's nearest hit `hit`, found already.
+fn row_shade(ray: Ray, hit: Hit, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool) -> RowStep {
     let found = has && hit.object != NO_HIT;
     var step = RowStep(hit, Surface(), Material(), found, vec3<f32>(0.0));
     if has && !found {
@@ -57,14 +61,31 @@ fn row_step(ray: Ray, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool
 // reflection), and without RAY_TREE the camera ray is the one step, with no task stack
 // and no loop (1.2x to 1.7x).
 fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
+    return ray_tree_row(primary, live, Hit(), false);
+}
+
+// `trace_radiance_row` for a camera ray whose nearest hit `hit` the wavefront's first
+// kernel found (shared/wavefront.wgsl, `main_shade`).
+fn trace_radiance_row_from(primary: Ray, live: bool, hit: Hit) -> vec3<f32> {
+    return ray_tree_row(primary, live, hit, true);
+}
+
+// `trace_radiance_row`, with the camera ray's hit `camera_hit` where `given`. The first
+// step's walk is then skipped by a branch of the row (Mesa 22.3 runs it anyway, with
+// every lane masked off: one pass of its loop).
+fn ray_tree_row(primary: Ray, live: bool, camera_hit: Hit, given: bool) -> vec3<f32> {
     primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let cone = vec2<f32>(0.0, params.pixel_spread);
     if !RAY_TREE {
+        if given {
+            return row_shade(primary, camera_hit, live, cone, vec3<f32>(1.0), true).color;
+        }
         return row_step(primary, live, cone, vec3<f32>(1.0), true).color;
     }
     tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0), cone);
     var count = u32(live);
     var color = vec3<f32>(0.0);
+    var camera_step = given;
     loop {
         let has = count != 0u;
         var task = tasks[0];
@@ -73,7 +94,12 @@ fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
             task = tasks[count];
         }
         let ray = Ray(task.origin, task.dir);
-        let step = row_step(ray, has, task.cone, task.weight, task.depth == 0u);
+        var hit = camera_hit;
+        if !camera_step {
+            hit = traverse_row1(ray.origin, ray.dir, T_INF, false, has).hit;
+        }
+        camera_step = false;
+        let step = row_shade(ray, hit, has, task.cone, task.weight, task.depth == 0u);
         color += step.color;
         if step.found {
             push_children(task, ray.dir, step.hit.t, step.s, step.mat, &count);

@@ -190,9 +190,14 @@ fn add_secondary_rays(n: u32) {
 // Add the row's `n` to ray counter `counter` with one atomic.
 fn add_row_rays(counter: u32, n: u32) {
     let total = row_total(n);
-    if subgroupExclusiveAdd(1u) == 0u {
+    if row_first() {
         atomicAdd(&counters[counter], total);
     }
+}
+
+// Whether this is the row's first lane (the one that speaks for the row).
+fn row_first() -> bool {
+    return subgroupExclusiveAdd(1u) == 0u;
 }
 
 // Packed node `i`, the same in every lane; `lane` is this lane's index in the row.

@@ -67,6 +67,51 @@ pub(crate) struct BenchArgs {
     /// paired speedup.
     #[arg(long, value_name = "DIR")]
     against_shaders: Option<PathBuf>,
+    /// Also bench the GPU path with one of its device-chosen forms set as given
+    /// (`wavefront=0|1`, `instance-lists=0|1`, `geometry-textures=0|1`), frame by frame
+    /// alternating with the default, and print the paired speedup; with
+    /// `--against-shaders`, applied to that context.
+    #[arg(long, value_name = "NAME=0|1", value_parser = parse_switch)]
+    against_switch: Option<(Switch, bool)>,
+}
+
+/// A form of the GPU path that `--against-switch` sets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Switch {
+    Wavefront,
+    InstanceLists,
+    GeometryTextures,
+}
+
+/// Parse `--against-switch NAME=0|1`.
+fn parse_switch(s: &str) -> std::result::Result<(Switch, bool), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}` is not NAME=0|1"))?;
+    let switch = match name.trim() {
+        "wavefront" => Switch::Wavefront,
+        "instance-lists" => Switch::InstanceLists,
+        "geometry-textures" => Switch::GeometryTextures,
+        other => {
+            return Err(format!(
+                "unknown switch `{other}` (use wavefront, instance-lists or geometry-textures)"
+            ));
+        }
+    };
+    match value.trim() {
+        "0" => Ok((switch, false)),
+        "1" => Ok((switch, true)),
+        v => Err(format!("`{v}` is not 0 or 1")),
+    }
+}
+
+/// `ctx` with `switch` set to `on`.
+fn switched(ctx: GpuContext, (switch, on): (Switch, bool)) -> GpuContext {
+    match switch {
+        Switch::Wavefront => ctx.with_wavefront(on),
+        Switch::InstanceLists => ctx.with_instance_lists(on),
+        Switch::GeometryTextures => ctx.with_geometry_textures(on),
+    }
 }
 
 /// Run `strahl bench`.
@@ -81,18 +126,27 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<()> {
     } else {
         None
     };
-    let other = match (&args.against_shaders, &gpu) {
-        (None, _) => None,
-        (Some(_), None) => {
-            return Err(arg_error(
-                "--against-shaders",
-                "needs the GPU backend (--backend gpu or both)",
-            )
-            .into());
+    let paired = args.against_shaders.is_some() || args.against_switch.is_some();
+    let other = match (paired, &gpu) {
+        (false, _) => None,
+        (true, None) => {
+            let flag = if args.against_shaders.is_some() {
+                "--against-shaders"
+            } else {
+                "--against-switch"
+            };
+            return Err(arg_error(flag, "needs the GPU backend (--backend gpu or both)").into());
         }
-        (Some(dir), Some(_)) => {
-            let shaders = crate::gpu::shaders::ShaderDir::load(dir)?;
-            Some(GpuContext::open(Some(shaders))?)
+        (true, Some(_)) => {
+            let shaders = match &args.against_shaders {
+                Some(dir) => Some(crate::gpu::shaders::ShaderDir::load(dir)?),
+                None => crate::gpu::shaders::ShaderDir::from_env()?,
+            };
+            let ctx = GpuContext::open(shaders)?;
+            Some(match args.against_switch {
+                Some(s) => switched(ctx, s),
+                None => ctx,
+            })
         }
     };
     let options = RenderOptions {

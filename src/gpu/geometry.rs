@@ -1,6 +1,7 @@
 //! The trace stage's geometry arrays on the device, laid out as `split.rs` says: each
 //! array's storage chunks and the row packets' `array<u32>` views of them, or, where
-//! lavapipe loads storage buffers lane by lane, the textures that take their place.
+//! lavapipe loads storage buffers lane by lane, the textures that take their place; and
+//! its uniform tables (lights, the flat scene's objects and boxes).
 
 use super::GpuContext;
 use super::split::{self, SplitLayout};
@@ -94,6 +95,76 @@ impl Geometry {
     pub fn texture_views(&self) -> Vec<(u32, &wgpu::TextureView)> {
         self.textures.iter().map(|(b, v)| (*b, v)).collect()
     }
+}
+
+/// The trace stage's uniform tables: the lights, and for the row packets the flat
+/// scene's objects and boxes.
+pub struct Tables {
+    lights: wgpu::Buffer,
+    flat: Option<(wgpu::Buffer, wgpu::Buffer)>,
+}
+
+impl Tables {
+    /// Upload the tables of a scene with `features`, the flat ones where the trace stage
+    /// takes the row `packets`.
+    pub fn upload(
+        device: &wgpu::Device,
+        buffers: &SceneBuffers,
+        features: &crate::frame::Features,
+        packets: bool,
+    ) -> Self {
+        // The row packets' flat walks read their object table from a uniform buffer of
+        // `FLAT_OBJECTS`, and its boxes from one of `FLAT_OBJECTS` entries' boxes and
+        // then `FLAT_GROUPS` group boxes (shared/rows.wgsl).
+        let flat = packets.then(|| {
+            use crate::frame::{FLAT_GROUPS, FLAT_OBJECTS};
+            let mut boxes = vec![crate::types::FlatBox::default(); FLAT_OBJECTS];
+            let objects = if features.flat {
+                boxes[..buffers.flat_boxes.len()].copy_from_slice(&buffers.flat_boxes);
+                boxes.extend_from_slice(&buffers.flat_groups);
+                &buffers.flat_objects[..]
+            } else {
+                &[][..]
+            };
+            (
+                uniform_table(device, "flat objects", objects, FLAT_OBJECTS),
+                uniform_table(device, "flat boxes", &boxes, FLAT_OBJECTS + FLAT_GROUPS),
+            )
+        });
+        // The lights as a uniform buffer of `LIGHT_TABLE_SIZE` (trace.wgsl; all zero when
+        // there are more lights: the stage then reads its storage buffer `lights`).
+        let lights = if features.light_table { &buffers.lights[..] } else { &[] };
+        Self {
+            lights: uniform_table(device, "light table", lights, crate::frame::LIGHT_TABLE_SIZE),
+            flat,
+        }
+    }
+
+    /// The tables by the names the trace stage gives them.
+    pub fn named(&self) -> Vec<(&'static str, &wgpu::Buffer)> {
+        let mut out = vec![("light_table", &self.lights)];
+        if let Some((objects, boxes)) = &self.flat {
+            out.extend([("flat_objects", objects), ("flat_boxes", boxes)]);
+        }
+        out
+    }
+}
+
+/// A uniform buffer of `len` entries: `items`, then zeros (a WGSL array of fixed size).
+fn uniform_table<T: bytemuck::Pod + Default>(
+    device: &wgpu::Device,
+    label: &str,
+    items: &[T],
+    len: usize,
+) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    let mut table = vec![T::default(); len];
+    table[..items.len()].copy_from_slice(items);
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(&table),
+        usage: wgpu::BufferUsages::UNIFORM,
+    })
 }
 
 /// A texture [`split::WORD_TEXTURE_WIDTH`] texels wide of `format` (`texel` bytes per

@@ -9,6 +9,7 @@ pub mod renderer;
 pub mod shaders;
 pub mod split;
 pub mod trace;
+pub mod wavefront;
 
 use crate::error::{Error, Result};
 pub use renderer::GpuRenderer;
@@ -35,6 +36,9 @@ pub struct GpuContext {
     /// Whether the trace stage reads the geometry arrays from textures (see
     /// [`GpuContext::geometry_textures`]).
     geometry_textures: bool,
+    /// Which scenes the row packets trace in the wavefront form where they trace one
+    /// pixel per lane (see [`GpuContext::wavefront`]).
+    wavefront: wavefront::WaveUse,
     /// The pipeline cache kept on disk, where the device has one.
     disk_cache: Option<disk_cache::DiskCache>,
 }
@@ -47,8 +51,10 @@ type PipelineCache = std::collections::HashMap<
 
 /// The compiled pipelines of every stage.
 pub struct Pipelines {
-    /// `shaders/trace.wgsl`.
+    /// `shaders/trace.wgsl` (in the wavefront form its first kernel, `main_hits`).
     pub trace: pipeline::StagePipeline,
+    /// In the wavefront form, its second kernel (`main_shade`).
+    pub shade: Option<pipeline::StagePipeline>,
     /// `shaders/reconstruct.wgsl`.
     pub reconstruct: pipeline::StagePipeline,
 }
@@ -137,6 +143,22 @@ pub fn geometry_textures_suit(device_type: wgpu::DeviceType, driver_info: &str) 
     switch("GEOMETRY_TEXTURES", storage_lane_by_lane(device_type, driver_info))
 }
 
+/// Which scenes the row packets should trace in the wavefront form (shared/wavefront.wgsl)
+/// on a device of `device_type` with this `driver_info`: on lavapipe of Mesa 22 and
+/// before, whose llvmpipe runs every line of a kernel for every row, those with a ray
+/// tree (frames 1.04x to 1.3x paired; without one, 0.9x to 1.3x: docs/performance.md,
+/// fourteenth stop); elsewhere none. `STRAHL_WAVEFRONT=0|1` (none, all) decides instead,
+/// for measuring.
+pub fn wavefront_suits(device_type: wgpu::DeviceType, driver_info: &str) -> wavefront::WaveUse {
+    use wavefront::WaveUse;
+    match std::env::var("STRAHL_WAVEFRONT").as_deref().map(str::trim) {
+        Ok("0") => WaveUse::None,
+        Ok("1") => WaveUse::All,
+        _ if storage_lane_by_lane(device_type, driver_info) => WaveUse::RayTrees,
+        _ => WaveUse::None,
+    }
+}
+
 /// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
 /// node's 8 words in lanes 0-7 and reduces over exactly 8 lanes.
 pub fn packets_fit(min: u32, max: u32) -> bool {
@@ -220,6 +242,7 @@ impl GpuContext {
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
         let instance_lists = instance_lists_suit(info.device_type);
         let geometry_textures = geometry_textures_suit(info.device_type, &info.driver_info);
+        let wavefront = wavefront_suits(info.device_type, &info.driver_info);
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
         Ok(Self {
@@ -232,6 +255,7 @@ impl GpuContext {
             packets,
             instance_lists,
             geometry_textures,
+            wavefront,
             disk_cache,
         })
     }
@@ -311,6 +335,30 @@ impl GpuContext {
             && (!features.flat_instances || self.instance_lists)
     }
 
+    /// Which scenes the row packets trace in the wavefront form where they trace one pixel
+    /// per lane ([`wavefront_suits`]).
+    pub fn wavefront(&self) -> wavefront::WaveUse {
+        self.wavefront
+    }
+
+    /// This context with the wavefront form for every scene that takes the row packets
+    /// one pixel per lane, or for none, whatever the driver.
+    pub fn with_wavefront(mut self, on: bool) -> Self {
+        self.wavefront = if on {
+            wavefront::WaveUse::All
+        } else {
+            wavefront::WaveUse::None
+        };
+        self.pipelines = Default::default();
+        self
+    }
+
+    /// How the trace stage runs for a scene with `features`.
+    pub fn form_for(&self, features: &crate::frame::Features) -> trace::Form {
+        let wavefront = self.wavefront.takes(features.ray_tree);
+        trace::Form::of(self.packets_for(features), self.quads_for(features), wavefront)
+    }
+
     /// Whether the row packets trace four pixels per lane for a scene with `features`
     /// (the `main_quads` entry point).
     pub fn quads_for(&self, features: &crate::frame::Features) -> bool {
@@ -333,15 +381,17 @@ impl GpuContext {
         if let Some(p) = cache.get(&(*features, *split)) {
             return Ok(p.clone());
         }
-        let packets = self.packets_for(features);
-        log::debug!("compiling the pipelines for {features:?} (row packets: {packets})");
-        let constants = features.walked_flat(packets).constants();
+        let form = self.form_for(features);
+        log::debug!("compiling the pipelines for {features:?} ({form:?})");
+        let constants = features.walked_flat(form.packets()).constants();
         let dir = self.shader_dir();
-        let quads = self.quads_for(features);
         let device = (&self.device, self.disk_cache.as_ref().map(|c| c.cache()));
+        let (trace, shade) =
+            trace::pipelines(device, &constants, (split, features.task_stack), form, dir)
+                .map_err(Error::Gpu)?;
         let compiled = std::sync::Arc::new(Pipelines {
-            trace: trace::pipeline(device, &constants, (split, features.task_stack), (packets, quads), dir)
-                .map_err(Error::Gpu)?,
+            trace,
+            shade,
             reconstruct: reconstruct::pipeline(device, &constants, dir).map_err(Error::Gpu)?,
         });
         if let Some(c) = &self.disk_cache {
@@ -420,6 +470,20 @@ mod tests {
         assert!(suit(Cpu));
         assert!(!suit(DiscreteGpu));
         assert!(!suit(IntegratedGpu));
+    }
+
+    #[test]
+    fn the_wavefront_suits_ray_trees_on_mesa_22_and_before_only() {
+        if std::env::var_os("STRAHL_WAVEFRONT").is_some() {
+            return; // decided by the variable, not the driver
+        }
+        use super::wavefront::WaveUse;
+        use super::wavefront_suits as suit;
+        assert_eq!(suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"), WaveUse::RayTrees);
+        assert_eq!(suit(Cpu, "Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"), WaveUse::None);
+        assert_eq!(suit(DiscreteGpu, "560.35.03"), WaveUse::None);
+        assert!(WaveUse::RayTrees.takes(true) && !WaveUse::RayTrees.takes(false));
+        assert!(WaveUse::All.takes(false) && !WaveUse::None.takes(true));
     }
 
     #[test]

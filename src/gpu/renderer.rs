@@ -4,7 +4,8 @@
 //! readback.
 
 use super::GpuContext;
-use super::geometry::{Geometry, non_empty};
+use super::geometry::{Geometry, Tables, non_empty};
+use super::wavefront as wave;
 use crate::buffers::SceneBuffers;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
@@ -19,6 +20,9 @@ pub struct GpuRenderer<'a> {
     ctx: &'a GpuContext,
     pipelines: std::sync::Arc<super::Pipelines>,
     trace_group: wgpu::BindGroup,
+    /// In the wavefront form, the bind group of its second kernel, and its buffers.
+    shade_group: Option<wgpu::BindGroup>,
+    wave: wave::WaveBuffers,
     reconstruct_group: wgpu::BindGroup,
     params: wgpu::Buffer,
     tile: wgpu::Buffer,
@@ -102,35 +106,8 @@ impl<'a> GpuRenderer<'a> {
             )));
         }
         let geometry = Geometry::upload(ctx, buffers, &split, packets, &storage)?;
-        // The row packets' flat walks read their object table from a uniform buffer of
-        // `FLAT_OBJECTS`, and its boxes from one of `FLAT_OBJECTS` entries' boxes and
-        // then `FLAT_GROUPS` group boxes (shared/rows.wgsl).
-        let flat_objects = packets.then(|| {
-            use crate::frame::{FLAT_GROUPS, FLAT_OBJECTS};
-            let flat = frame.features.flat;
-            let mut boxes = vec![crate::types::FlatBox::default(); FLAT_OBJECTS];
-            let objects = if flat {
-                boxes[..buffers.flat_boxes.len()].copy_from_slice(&buffers.flat_boxes);
-                boxes.extend_from_slice(&buffers.flat_groups);
-                &buffers.flat_objects[..]
-            } else {
-                &[][..]
-            };
-            (
-                uniform_table(device, "flat objects", objects, FLAT_OBJECTS),
-                uniform_table(device, "flat boxes", &boxes, FLAT_OBJECTS + FLAT_GROUPS),
-            )
-        });
         let lights = storage("lights", &non_empty(&buffers.lights))?;
-        // And as a uniform buffer of `LIGHT_TABLE_SIZE` (trace.wgsl; all zero when there
-        // are more lights: the stage then reads `lights`).
-        let lights_in_table = if frame.features.light_table { &buffers.lights[..] } else { &[] };
-        let light_table = uniform_table(
-            device,
-            "light table",
-            lights_in_table,
-            crate::frame::LIGHT_TABLE_SIZE,
-        );
+        let tables = Tables::upload(device, buffers, &frame.features, packets);
         let sample_table = storage("sample table", &non_empty(&frame.sample_table))?;
 
         let params_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -156,8 +133,12 @@ impl<'a> GpuRenderer<'a> {
         };
         // No tile larger than the image: small images get bigger sample batches.
         let mut tile_side = tile_side.min(params.width.max(params.height).max(8));
-        // And no tile whose one-sample batch would not fit a binding.
         let reach = 2 * filter_reach(params.filter_radius) as u64;
+        let wavefront = ctx.form_for(&frame.features) == super::trace::Form::Wavefront;
+        if wavefront {
+            tile_side = tile_side.min(wave::widest_tile(&device.limits(), reach as u32));
+        }
+        // And no tile whose one-sample batch would not fit a binding.
         while tile_side > 8
             && (tile_side as u64 + reach).pow(2) * size_of::<AovSample>() as u64 > max_binding
         {
@@ -167,11 +148,15 @@ impl<'a> GpuRenderer<'a> {
         let trace_side = tile_side as u64 + 2 * filter_reach(params.filter_radius) as u64;
         let trace_pixels = trace_side * trace_side;
         let aovs = params.flags & PARAMS_AOVS != 0;
-        let sample_bytes = if aovs {
+        let mut sample_bytes = if aovs {
             size_of::<AovSample>()
         } else {
             size_of::<Sample>()
         } as u64;
+        if wavefront {
+            // And the wavefront's hits, one per sample.
+            sample_bytes = sample_bytes.max(wave::HIT_BYTES);
+        }
         let fit = (max_binding / (trace_pixels * sample_bytes)).max(1) as u32;
         options.batch_spp = options.batch_spp.clamp(1, fit).min(params.spp.max(1));
         // The trace stage writes no samples where it adds them to the film itself.
@@ -236,6 +221,7 @@ impl<'a> GpuRenderer<'a> {
             mapped_at_creation: false,
         });
 
+        let wave = wave::WaveBuffers::new(device, trace_side, options.batch_spp, wavefront);
         let pipelines = ctx.pipelines(&frame.features, &split)?;
         // By the names the stages give them; the geometry chunks by the numbers split.rs
         // generated their declarations with.
@@ -246,7 +232,6 @@ impl<'a> GpuRenderer<'a> {
             ("params_uniform", &params_buffer),
             ("tile_uniform", &tile),
             ("lights", &lights),
-            ("light_table", &light_table),
             ("samples", &samples),
             ("counters", &counters),
             ("sample_table", &sample_table),
@@ -254,15 +239,19 @@ impl<'a> GpuRenderer<'a> {
             ("film", &film),
             ("aov_film", &aov_film),
         ];
-        if let Some((objects, boxes)) = &flat_objects {
-            trace_named.push(("flat_objects", objects));
-            trace_named.push(("flat_boxes", boxes));
-        }
-        let texture_views = geometry.texture_views();
-        let trace_group = pipelines
-            .trace
-            .bind_group_with_textures(device, &trace_named, &generated, &texture_views)
-            .map_err(|e| bind_err("trace", e))?;
+        trace_named.extend(wave.named());
+        trace_named.extend(tables.named());
+        let views = geometry.texture_views();
+        let trace_group = |stage: &super::pipeline::StagePipeline| {
+            stage
+                .bind_group_with_textures(device, &trace_named, &generated, &views)
+                .map_err(|e| bind_err("trace", e))
+        };
+        let shade_group = match &pipelines.shade {
+            Some(shade) => Some(trace_group(shade)?),
+            None => None,
+        };
+        let trace_group = trace_group(&pipelines.trace)?;
         let reconstruct_group = pipelines
             .reconstruct
             .bind_group(
@@ -290,6 +279,8 @@ impl<'a> GpuRenderer<'a> {
             ctx,
             pipelines: pipelines.clone(),
             trace_group,
+            shade_group,
+            wave,
             reconstruct_group,
             params: params_buffer,
             tile,
@@ -353,11 +344,7 @@ impl<'a> GpuRenderer<'a> {
             .queue
             .write_buffer(&self.tile, 0, bytemuck::bytes_of(&tile));
         let mut encoder = device.create_command_encoder(&Default::default());
-        self.pipelines.trace.dispatch(
-            &mut encoder,
-            &self.trace_group,
-            self.trace_invocations(trace),
-        );
+        self.record_trace(&mut encoder, trace);
         encoder.copy_buffer_to_buffer(&self.samples, 0, &staging, 0, bytes);
         self.ctx.queue.submit([encoder.finish()]);
         let slice = staging.slice(..);
@@ -367,6 +354,21 @@ impl<'a> GpuRenderer<'a> {
             .get_mapped_range()
             .map_err(|e| Error::Gpu(format!("reading samples back failed: {e}")))?;
         Ok(bytemuck::cast_slice(&view).to_vec())
+    }
+
+    /// Record the trace stage over trace window `trace`: one kernel, or the wavefront's
+    /// two.
+    fn record_trace(&self, encoder: &mut wgpu::CommandEncoder, trace: &Window) {
+        let size = self.trace_invocations(trace);
+        match (&self.pipelines.shade, &self.shade_group) {
+            (Some(shade), Some(group)) => self.wave.record(
+                encoder,
+                (&self.pipelines.trace, &self.trace_group),
+                (shade, group),
+                size,
+            ),
+            _ => self.pipelines.trace.dispatch(encoder, &self.trace_group, size),
+        }
     }
 
     fn wait(&self) -> Result<()> {
@@ -418,16 +420,11 @@ impl TileRenderer for GpuRenderer<'_> {
                     encoder.clear_buffer(&self.aov_film, 0, Some(aov_bytes));
                 }
             }
-            let pipelines = &self.pipelines;
-            pipelines.trace.dispatch(
-                &mut encoder,
-                &self.trace_group,
-                self.trace_invocations(trace),
-            );
+            self.record_trace(&mut encoder, trace);
             if self.film_in_trace {
                 debug_assert!(out == trace, "the filter reaches beyond the pixel");
             } else {
-                pipelines.reconstruct.dispatch(
+                self.pipelines.reconstruct.dispatch(
                     &mut encoder,
                     &self.reconstruct_group,
                     [out.width, out.height],
@@ -499,21 +496,4 @@ impl TileRenderer for GpuRenderer<'_> {
     fn device_name(&self) -> String {
         super::describe(&self.ctx.info)
     }
-}
-
-/// A uniform buffer of `len` entries: `items`, then zeros (a WGSL array of fixed size).
-fn uniform_table<T: bytemuck::Pod + Default>(
-    device: &wgpu::Device,
-    label: &str,
-    items: &[T],
-    len: usize,
-) -> wgpu::Buffer {
-    use wgpu::util::DeviceExt;
-    let mut table = vec![T::default(); len];
-    table[..items.len()].copy_from_slice(items);
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: bytemuck::cast_slice(&table),
-        usage: wgpu::BufferUsages::UNIFORM,
-    })
 }

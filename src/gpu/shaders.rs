@@ -54,6 +54,11 @@ const ROW_TREE: Source = (
     "shared/row_tree.wgsl",
     include_str!("../../shaders/shared/row_tree.wgsl"),
 );
+/// The wavefront form of the row packets' trace (`main_hits`, `main_shade`).
+const WAVEFRONT: Source = (
+    "shared/wavefront.wgsl",
+    include_str!("../../shaders/shared/wavefront.wgsl"),
+);
 const SAMPLING: Source = (
     "shared/sampling.wgsl",
     include_str!("../../shaders/shared/sampling.wgsl"),
@@ -81,7 +86,7 @@ pub const TRACE_STAGE: Stage = Stage {
     name: "trace",
     modules: &[
         TYPES, FEATURES, UNIFORMS, RNG, CAMERA, INTERSECT, BVH, LANES, TEXTURE, SHADE, ROW_TREE,
-        SAMPLING, FILTER, TRACE,
+        WAVEFRONT, SAMPLING, FILTER, TRACE,
     ],
 };
 

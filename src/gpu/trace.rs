@@ -4,31 +4,72 @@ use super::pipeline::StagePipeline;
 use super::shaders::{ShaderDir, TRACE_STAGE};
 use super::split::SplitLayout;
 
-/// The trace stage's entry point in `shaders/trace.wgsl`: each lane alone (`main`), or
-/// with the row packets one pixel per lane (`main_rows`) or four (`main_quads`).
-pub fn entry_point(packets: bool, quads: bool) -> &'static str {
-    match (packets, quads) {
-        (false, _) => "main",
-        (true, false) => "main_rows",
-        (true, true) => "main_quads",
+/// How the trace stage runs: which entry points of `shaders/trace.wgsl` (and
+/// shared/wavefront.wgsl) it dispatches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// Each lane alone (`main`).
+    Lanes,
+    /// The row packets, one pixel per lane (`main_rows`).
+    Rows,
+    /// The row packets, four pixels per lane (`main_quads`).
+    Quads,
+    /// The row packets in two kernels: the camera rays' hits (`main_hits`), then the rows
+    /// where one hit, shaded (`main_shade`, over a queue of them).
+    Wavefront,
+}
+
+impl Form {
+    /// The form for a scene and device: with the row packets or not, four pixels per
+    /// lane or the wavefront where those are chosen (quads win).
+    pub fn of(packets: bool, quads: bool, wavefront: bool) -> Self {
+        match (packets, quads, wavefront) {
+            (false, _, _) => Self::Lanes,
+            (true, true, _) => Self::Quads,
+            (true, false, false) => Self::Rows,
+            (true, false, true) => Self::Wavefront,
+        }
+    }
+
+    /// The entry point of the (first) kernel.
+    pub fn entry_point(self) -> &'static str {
+        match self {
+            Self::Lanes => "main",
+            Self::Rows => "main_rows",
+            Self::Quads => "main_quads",
+            Self::Wavefront => "main_hits",
+        }
+    }
+
+    /// Whether the row packets' modules are in the source (shared/rows.wgsl).
+    pub fn packets(self) -> bool {
+        self != Self::Lanes
     }
 }
 
-/// The trace stage's pipeline, with its geometry arrays cut as `split` says, with the
-/// row packets when `packets` (four pixels per lane when `quads`), its task stack sized
-/// to `task_stack` rays ([`size_task_stack`]), from the shaders in `dir` when given. Its
-/// bindings come from the source (`shaders/trace.wgsl` and the declarations `split`
-/// generates).
-pub fn pipeline(
+/// The wavefront's second kernel (shared/wavefront.wgsl).
+pub const SHADE_ENTRY_POINT: &str = "main_shade";
+
+/// The trace stage's pipelines, with its geometry arrays cut as `split` says, in `form`
+/// (the wavefront's second kernel too), its task stack sized to `task_stack` rays
+/// ([`size_task_stack`]), from the shaders in `dir` when given. Their bindings come from
+/// the source (`shaders/trace.wgsl` and the declarations `split` generates).
+pub fn pipelines(
     device: (&wgpu::Device, Option<&wgpu::PipelineCache>),
     constants: &[(&str, f64)],
     (split, task_stack): (&SplitLayout, u32),
-    (packets, quads): (bool, bool),
+    form: Form,
     dir: Option<&ShaderDir>,
-) -> Result<StagePipeline, String> {
-    let mut module = TRACE_STAGE.parse(&TRACE_STAGE.source_from(split, packets, dir))?;
+) -> Result<(StagePipeline, Option<StagePipeline>), String> {
+    let mut module = TRACE_STAGE.parse(&TRACE_STAGE.source_from(split, form.packets(), dir))?;
     size_task_stack(&mut module, task_stack)?;
-    StagePipeline::from_module(device, TRACE_STAGE, module, entry_point(packets, quads), constants)
+    let shade = if form == Form::Wavefront {
+        Some(StagePipeline::from_module(device, TRACE_STAGE, module.clone(), SHADE_ENTRY_POINT, constants)?)
+    } else {
+        None
+    };
+    let first = StagePipeline::from_module(device, TRACE_STAGE, module, form.entry_point(), constants)?;
+    Ok((first, shade))
 }
 
 /// Declare the trace stage's task stack (the private array `tasks` of

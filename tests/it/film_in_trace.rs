@@ -16,7 +16,7 @@ use strahl::tile::{Film, RenderOptions};
 
 /// The GPU film of `scene` (tiles of 16 pixels, batches of 2 samples), the trace stage
 /// adding its samples to the film itself or not (`in_trace`).
-fn film(ctx: &GpuContext, scene: &Scene, aovs: bool, in_trace: bool) -> Film {
+pub(crate) fn film(ctx: &GpuContext, scene: &Scene, aovs: bool, in_trace: bool) -> Film {
     let buffers = SceneBuffers::build(scene, &AccelOptions::default()).unwrap();
     let (w, h) = (scene.image.width, scene.image.height);
     let mut frame = strahl::frame::frame_with_aovs(
@@ -51,7 +51,7 @@ fn film(ctx: &GpuContext, scene: &Scene, aovs: bool, in_trace: bool) -> Film {
 }
 
 /// A film entry's words.
-fn words<T: bytemuck::Pod>(x: &T) -> &[f32] {
+pub(crate) fn words<T: bytemuck::Pod>(x: &T) -> &[f32] {
     bytemuck::cast_slice(bytemuck::bytes_of(x))
 }
 
@@ -94,7 +94,7 @@ fn assert_same_film(ctx: &GpuContext, name: &str, scene: &Scene) {
 }
 
 /// Box-filtered sampling with `spp` samples (3 batches of 2 at most) over `radius`.
-fn sampling(sampler: SamplerKind, spp: u32, radius: f32) -> SamplingSettings {
+pub(crate) fn sampling(sampler: SamplerKind, spp: u32, radius: f32) -> SamplingSettings {
     SamplingSettings {
         sampler,
         spp,

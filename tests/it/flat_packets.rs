@@ -122,7 +122,7 @@ material = "torus"
     )
 }
 
-fn scene(max_depth: u32, extra: &str) -> Scene {
+pub(crate) fn scene(max_depth: u32, extra: &str) -> Scene {
     Scene::from_toml(
         &scene_text(max_depth, extra),
         &common::root().join("flat.toml"),
@@ -275,7 +275,7 @@ fn flattened_instances_take_the_packets_and_match() {
 
 /// `n` instances of the torus in a row above the scene, under rotations and non-uniform
 /// scales, one of glass and one a mirror (instance materials), the rest the mesh's own.
-fn torus_instances(n: usize) -> String {
+pub(crate) fn torus_instances(n: usize) -> String {
     let torus = common::root().join("assets/torus.obj");
     let mut extra = format!("[meshes.ring]\nfile = \"{}\"\n", torus.display());
     for k in 0..n {

@@ -38,3 +38,4 @@ mod sparse_rows;
 mod study;
 mod view;
 mod watertight;
+mod wavefront;
