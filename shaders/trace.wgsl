@@ -146,7 +146,7 @@ fn trace_radiance(primary: Ray) -> vec3<f32> {
     tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0), vec2<f32>(0.0, params.pixel_spread));
     var count = 1u;
     var color = vec3<f32>(0.0);
-    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    primary_aov = miss_aov();
     loop {
         if count == 0u {
             break;
@@ -202,7 +202,7 @@ fn primary_at(ray: Ray, hit: Hit) -> Primary {
 // The AOV sample of a camera ray's first hit at distance `t`.
 fn primary_aov_of(p: Primary, t: f32) -> AovSample {
     if !p.found {
-        return AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        return miss_aov();
     }
     let albedo = surface_albedo(p.s, p.mat);
     return AovSample(t, p.s.normal.x, p.s.normal.y, p.s.normal.z, albedo.r, albedo.g, albedo.b);
@@ -211,7 +211,7 @@ fn primary_aov_of(p: Primary, t: f32) -> AovSample {
 // The radiance along a camera ray when no secondary ray is traced (RAY_TREE off): the
 // same as `trace_radiance`'s first step.
 fn trace_primary(ray: Ray) -> vec3<f32> {
-    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    primary_aov = miss_aov();
     let hit = traverse(ray.origin, ray.dir, T_INF, false).hit;
     if hit.object == NO_HIT {
         return params.background;
@@ -286,7 +286,7 @@ fn trace_quad(ray0: Ray, ray1: Ray, ray2: Ray, ray3: Ray, live: vec4<bool>) -> Q
         var p = Primary();
         var colors = mat2x3<f32>();
         if AOVS {
-            quad_aovs[k] = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            quad_aovs[k] = miss_aov();
         }
         if row_any(hit.object != NO_HIT) {
             p = primary_quad(ray, hit, k);

@@ -74,7 +74,7 @@ fn trace_radiance_row_from(primary: Ray, live: bool, hit: Hit) -> vec3<f32> {
 // step's walk is then skipped by a branch of the row (Mesa 22.3 runs it anyway, with
 // every lane masked off: one pass of its loop).
 fn ray_tree_row(primary: Ray, live: bool, camera_hit: Hit, given: bool) -> vec3<f32> {
-    primary_aov = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    primary_aov = miss_aov();
     let cone = vec2<f32>(0.0, params.pixel_spread);
     if !RAY_TREE {
         if given {

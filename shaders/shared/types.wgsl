@@ -228,6 +228,11 @@ struct AovSample {
     albedo_b: f32,
 }
 
+// The AOV sample of a camera ray that hit nothing.
+fn miss_aov() -> AovSample {
+    return AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+}
+
 // Must be kept in sync with `AovPixel` in src/types.rs.
 // A reconstructed pixel's AOV sums: depth weighted over the samples that hit something
 // (`hit_weight`), normal and albedo weighted over all (the film's weight).

@@ -33,9 +33,6 @@ fn wave_group(row: u32) -> vec4<u32> {
     return vec4<u32>(row & 0xfffu, (row >> 12u) & 0xfffu, 0u, row >> 24u);
 }
 
-// The AOV sample of a camera ray that missed.
-const MISS_AOV: AovSample = AovSample(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-
 // The first kernel: each camera ray's nearest hit, walked by the row together as in
 // `main_rows`. A row where some camera ray hit is queued (one atomic per row) and left
 // to `main_shade` whole; the samples of a row whose rays all missed are the background.
@@ -65,7 +62,7 @@ fn main_hits(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
         return;
     }
     for (var s = 0u; s < tile.sample_count; s++) {
-        write_sample(id, s, sample_at(id, s), params.background, MISS_AOV, 0u);
+        write_sample(id, s, sample_at(id, s), params.background, miss_aov(), 0u);
     }
     add_to_film(id, 0u);
 }
@@ -90,7 +87,7 @@ fn main_shade(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id
         }
         let found = live && hit.object != NO_HIT;
         var radiance = params.background;
-        primary_aov = MISS_AOV;
+        primary_aov = miss_aov();
         if row_any(found) {
             let traced = trace_radiance_row_from(camera_ray(at.x, at.y), found, hit);
             if found {

@@ -134,7 +134,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn wave_constants_match_the_wgsl() {
+    fn the_hit_is_as_wide_as_the_wgsl_one() {
         let source = crate::gpu::shaders::TRACE_STAGE.source_from(
             &crate::gpu::split::SplitLayout::unsplit(),
             true,
@@ -149,15 +149,6 @@ mod tests {
             .find(|(_, t)| t.name.as_deref() == Some("Hit"))
             .expect("a Hit struct");
         assert_eq!(layouter[hit].size as u64, HIT_BYTES);
-        let rows = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some("WAVE_ROWS"))
-            .map(|(_, c)| &module.global_expressions[c.init]);
-        assert!(
-            matches!(rows, Some(naga::Expression::Literal(naga::Literal::U32(n))) if *n == WAVE_ROWS),
-            "WAVE_ROWS: {rows:?}"
-        );
     }
 
     #[test]

@@ -157,6 +157,7 @@ fn wgsl_constants_match_rust() {
             "LIGHT_TABLE_SIZE",
             U32(strahl::frame::LIGHT_TABLE_SIZE as u32),
         ),
+        ("WAVE_ROWS", U32(strahl::gpu::wavefront::WAVE_ROWS)),
     ];
     for (name, kind) in SamplerKind::NAMES.iter().zip(SamplerKind::ALL) {
         let name: &'static str = format!("SAMPLER_{}", name.to_uppercase()).leak();
