@@ -9,8 +9,13 @@
 // ray). Part of the trace stage: uses its bindings and helpers (shaders/trace.wgsl).
 
 // Each camera ray's nearest hit (`no_hit` where it missed), indexed as `samples`
-// (`sample_index`).
-@group(0) @binding(90) var<storage, read_write> wave_hits: array<Hit>;
+// (`sample_index`): `t`, `u`, `v` and `object` with `part` (`wave_hit`) in one word
+// each, `prim` in `wave_prims`. Two stores and two loads a lane: Mesa 22.3 stores and
+// loads a storage buffer lane by lane, one loop per access, so six words of a `Hit`
+// cost six loops and a vector of four one.
+@group(0) @binding(90) var<storage, read_write> wave_hits: array<vec4<u32>>;
+// Each camera ray's `Hit.prim`, indexed as `wave_hits`.
+@group(0) @binding(93) var<storage, read_write> wave_prims: array<u32>;
 // The rows queued for `main_shade`, each as its workgroup in `main_hits`' dispatch and
 // its row in it (`wave_row`).
 @group(0) @binding(91) var<storage, read_write> wave_rows: array<u32>;
@@ -33,6 +38,21 @@ fn wave_group(row: u32) -> vec4<u32> {
     return vec4<u32>(row & 0xfffu, (row >> 12u) & 0xfffu, 0u, row >> 24u);
 }
 
+// `hit` as a `wave_hits` entry: `part` (at most 2) in the top two bits of `object`
+// (object indices stay far below 2^30: a storage binding holds fewer objects).
+fn wave_hit(hit: Hit) -> vec4<u32> {
+    let word = select(hit.object | (hit.part << 30u), NO_HIT, hit.object == NO_HIT);
+    return vec4<u32>(bitcast<u32>(hit.t), bitcast<u32>(hit.u), bitcast<u32>(hit.v), word);
+}
+
+// The `Hit` of a `wave_hits` entry `w` and its `prim`.
+fn wave_hit_of(w: vec4<u32>, prim: u32) -> Hit {
+    let found = w.w != NO_HIT;
+    let object = select(NO_HIT, w.w & 0x3fffffffu, found);
+    let part = select(0u, w.w >> 30u, found);
+    return Hit(bitcast<f32>(w.x), bitcast<f32>(w.y), bitcast<f32>(w.z), object, prim, part);
+}
+
 // The first kernel: each camera ray's nearest hit, walked by the row together as in
 // `main_rows`. A row where some camera ray hit is queued (one atomic per row) and left
 // to `main_shade` whole; the samples of a row whose rays all missed are the background.
@@ -48,7 +68,9 @@ fn main_hits(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
         let hit = traverse_row1(ray.origin, ray.dir, T_INF, false, live).hit;
         any_hit = any_hit || (live && hit.object != NO_HIT);
         if live {
-            wave_hits[sample_index(id, s)] = hit;
+            let k = sample_index(id, s);
+            wave_hits[k] = wave_hit(hit);
+            wave_prims[k] = hit.prim;
         }
     }
     if row_any(any_hit) {
@@ -83,7 +105,8 @@ fn main_shade(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id
         let at = sample_at(id, s);
         var hit = no_hit(T_INF);
         if live {
-            hit = wave_hits[sample_index(id, s)];
+            let k = sample_index(id, s);
+            hit = wave_hit_of(wave_hits[k], wave_prims[k]);
         }
         let found = live && hit.object != NO_HIT;
         var radiance = params.background;

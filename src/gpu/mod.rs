@@ -146,15 +146,15 @@ pub fn geometry_textures_suit(device_type: wgpu::DeviceType, driver_info: &str) 
 /// Which scenes the row packets should trace in the wavefront form (shared/wavefront.wgsl)
 /// on a device of `device_type` with this `driver_info`: on lavapipe of Mesa 22 and
 /// before, whose llvmpipe runs every line of a kernel for every row, those with a ray
-/// tree (frames 1.04x to 1.3x paired; without one, 0.9x to 1.3x: docs/performance.md,
-/// fourteenth stop); elsewhere none. `STRAHL_WAVEFRONT=0|1` (none, all) decides instead,
+/// tree and textures (frames 1.05x to 1.37x; untextured ray trees 0.84x to 1.04x, no ray
+/// tree 0.86x to 1.3x: docs/performance.md, fourteenth stop); elsewhere none. `STRAHL_WAVEFRONT=0|1` (none, all) decides instead,
 /// for measuring.
 pub fn wavefront_suits(device_type: wgpu::DeviceType, driver_info: &str) -> wavefront::WaveUse {
     use wavefront::WaveUse;
     match std::env::var("STRAHL_WAVEFRONT").as_deref().map(str::trim) {
         Ok("0") => WaveUse::None,
         Ok("1") => WaveUse::All,
-        _ if storage_lane_by_lane(device_type, driver_info) => WaveUse::RayTrees,
+        _ if storage_lane_by_lane(device_type, driver_info) => WaveUse::TexturedRayTrees,
         _ => WaveUse::None,
     }
 }
@@ -355,7 +355,7 @@ impl GpuContext {
 
     /// How the trace stage runs for a scene with `features`.
     pub fn form_for(&self, features: &crate::frame::Features) -> trace::Form {
-        let wavefront = self.wavefront.takes(features.ray_tree);
+        let wavefront = self.wavefront.takes(features);
         trace::Form::of(self.packets_for(features), self.quads_for(features), wavefront)
     }
 
@@ -473,17 +473,29 @@ mod tests {
     }
 
     #[test]
-    fn the_wavefront_suits_ray_trees_on_mesa_22_and_before_only() {
+    fn the_wavefront_suits_textured_ray_trees_on_mesa_22_and_before_only() {
         if std::env::var_os("STRAHL_WAVEFRONT").is_some() {
             return; // decided by the variable, not the driver
         }
         use super::wavefront::WaveUse;
         use super::wavefront_suits as suit;
-        assert_eq!(suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"), WaveUse::RayTrees);
+        assert_eq!(
+            suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"),
+            WaveUse::TexturedRayTrees
+        );
         assert_eq!(suit(Cpu, "Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"), WaveUse::None);
         assert_eq!(suit(DiscreteGpu, "560.35.03"), WaveUse::None);
-        assert!(WaveUse::RayTrees.takes(true) && !WaveUse::RayTrees.takes(false));
-        assert!(WaveUse::All.takes(false) && !WaveUse::None.takes(true));
+        let with = |ray_tree, textures, bump| crate::frame::Features {
+            ray_tree,
+            textures,
+            bump,
+            ..crate::frame::Features::all(0, 0)
+        };
+        let some = WaveUse::TexturedRayTrees;
+        assert!(some.takes(&with(true, true, false)) && some.takes(&with(true, false, true)));
+        assert!(!some.takes(&with(true, false, false)) && !some.takes(&with(false, true, true)));
+        assert!(WaveUse::All.takes(&with(false, false, false)));
+        assert!(!WaveUse::None.takes(&with(true, true, true)));
     }
 
     #[test]

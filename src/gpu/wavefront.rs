@@ -11,25 +11,26 @@ use super::pipeline::{StagePipeline, WORKGROUP};
 pub enum WaveUse {
     /// None: `main_rows` traces them in one kernel.
     None,
-    /// Those with a ray tree (reflection or refraction to `max_depth`).
-    RayTrees,
+    /// Those with a ray tree (reflection or refraction to `max_depth`) and a colour
+    /// texture or a bump or normal map: a heavy shading block.
+    TexturedRayTrees,
     /// All.
     All,
 }
 
 impl WaveUse {
-    /// Whether a scene with (`ray_tree`) or without a ray tree takes the wavefront form.
-    pub fn takes(self, ray_tree: bool) -> bool {
+    /// Whether a scene with `features` takes the wavefront form.
+    pub fn takes(self, features: &crate::frame::Features) -> bool {
         match self {
             Self::None => false,
-            Self::RayTrees => ray_tree,
+            Self::TexturedRayTrees => features.ray_tree && (features.textures || features.bump),
             Self::All => true,
         }
     }
 }
 
-/// Bytes of one `Hit` of `wave_hits` (checked against naga's layout in the tests).
-pub const HIT_BYTES: u64 = 24;
+/// Bytes of one camera ray's hit in `wave_hits` (16) and `wave_prims` (4).
+pub const HIT_BYTES: u64 = 20;
 
 /// Rows of 8 lanes that each workgroup of `main_shade` takes from the queue (`WAVE_ROWS`
 /// in the WGSL; checked in the tests).
@@ -64,6 +65,7 @@ fn rows_of(side: u64) -> u64 {
 /// must not be empty).
 pub struct WaveBuffers {
     hits: wgpu::Buffer,
+    prims: wgpu::Buffer,
     rows: wgpu::Buffer,
     count: wgpu::Buffer,
     start: wgpu::Buffer,
@@ -76,10 +78,10 @@ impl WaveBuffers {
     pub fn new(device: &wgpu::Device, side: u64, batch: u32, on: bool) -> Self {
         use wgpu::BufferUsages as U;
         use wgpu::util::DeviceExt;
-        let (hits, rows) = if on {
-            (side * side * batch as u64 * HIT_BYTES, rows_of(side) * 4)
+        let (samples, rows) = if on {
+            (side * side * batch as u64, rows_of(side) * 4)
         } else {
-            (HIT_BYTES, 4)
+            (1, 4)
         };
         let buffer = |label, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -90,7 +92,8 @@ impl WaveBuffers {
             })
         };
         Self {
-            hits: buffer("wave hits", hits, U::STORAGE),
+            hits: buffer("wave hits", samples * 16, U::STORAGE),
+            prims: buffer("wave prims", samples * 4, U::STORAGE),
             rows: buffer("wave rows", rows, U::STORAGE),
             count: buffer("wave count", 16, U::STORAGE | U::COPY_SRC | U::COPY_DST),
             start: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -103,9 +106,10 @@ impl WaveBuffers {
     }
 
     /// The buffers by the names the trace stage gives them.
-    pub fn named(&self) -> [(&'static str, &wgpu::Buffer); 3] {
+    pub fn named(&self) -> [(&'static str, &wgpu::Buffer); 4] {
         [
             ("wave_hits", &self.hits),
+            ("wave_prims", &self.prims),
             ("wave_rows", &self.rows),
             ("wave_count", &self.count),
         ]
@@ -134,7 +138,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_hit_is_as_wide_as_the_wgsl_one() {
+    fn a_hit_takes_hit_bytes_in_the_wgsl() {
         let source = crate::gpu::shaders::TRACE_STAGE.source_from(
             &crate::gpu::split::SplitLayout::unsplit(),
             true,
@@ -143,12 +147,18 @@ mod tests {
         let module = naga::front::wgsl::parse_str(&source).unwrap();
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();
-        let (hit, _) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some("Hit"))
-            .expect("a Hit struct");
-        assert_eq!(layouter[hit].size as u64, HIT_BYTES);
+        let element = |name: &str| {
+            let (_, var) = module
+                .global_variables
+                .iter()
+                .find(|(_, v)| v.name.as_deref() == Some(name))
+                .unwrap_or_else(|| panic!("no {name}"));
+            match module.types[var.ty].inner {
+                naga::TypeInner::Array { base, .. } => layouter[base].size as u64,
+                ref other => panic!("{name}: {other:?}"),
+            }
+        };
+        assert_eq!(element("wave_hits") + element("wave_prims"), HIT_BYTES);
     }
 
     #[test]
