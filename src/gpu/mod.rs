@@ -144,17 +144,18 @@ pub fn geometry_textures_suit(device_type: wgpu::DeviceType, driver_info: &str) 
 }
 
 /// Which scenes the row packets should trace in the wavefront form (shared/wavefront.wgsl)
-/// on a device of `device_type` with this `driver_info`: on lavapipe of Mesa 22 and
-/// before, whose llvmpipe runs every line of a kernel for every row, those with a ray
-/// tree and textures (frames 1.05x to 1.37x; untextured ray trees 0.84x to 1.04x, no ray
-/// tree 0.86x to 1.3x: docs/performance.md, fourteenth stop); elsewhere none. `STRAHL_WAVEFRONT=0|1` (none, all) decides instead,
-/// for measuring.
-pub fn wavefront_suits(device_type: wgpu::DeviceType, driver_info: &str) -> wavefront::WaveUse {
+/// on a device of `device_type`: on lavapipe (a CPU adapter), whose llvmpipe runs every
+/// line of a kernel for every row, those with a heavy shading block, bump maps or a ray
+/// tree over textures (frames 1.05x to 1.37x on Mesa 22.3 and 25; untextured ray trees
+/// 0.84x to 1.0x, colour textures without a ray tree 0.89x to 0.98x: docs/performance.md,
+/// fourteenth stop); elsewhere none (not measured on a GPU). `STRAHL_WAVEFRONT=0|1`
+/// (none, all) decides instead, for measuring.
+pub fn wavefront_suits(device_type: wgpu::DeviceType) -> wavefront::WaveUse {
     use wavefront::WaveUse;
     match std::env::var("STRAHL_WAVEFRONT").as_deref().map(str::trim) {
         Ok("0") => WaveUse::None,
         Ok("1") => WaveUse::All,
-        _ if storage_lane_by_lane(device_type, driver_info) => WaveUse::TexturedRayTrees,
+        _ if device_type == wgpu::DeviceType::Cpu => WaveUse::HeavyShading,
         _ => WaveUse::None,
     }
 }
@@ -242,7 +243,7 @@ impl GpuContext {
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
         let instance_lists = instance_lists_suit(info.device_type);
         let geometry_textures = geometry_textures_suit(info.device_type, &info.driver_info);
-        let wavefront = wavefront_suits(info.device_type, &info.driver_info);
+        let wavefront = wavefront_suits(info.device_type);
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
         Ok(Self {
@@ -473,27 +474,24 @@ mod tests {
     }
 
     #[test]
-    fn the_wavefront_suits_textured_ray_trees_on_mesa_22_and_before_only() {
+    fn the_wavefront_suits_heavy_shading_on_lavapipe_only() {
         if std::env::var_os("STRAHL_WAVEFRONT").is_some() {
             return; // decided by the variable, not the driver
         }
         use super::wavefront::WaveUse;
         use super::wavefront_suits as suit;
-        assert_eq!(
-            suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"),
-            WaveUse::TexturedRayTrees
-        );
-        assert_eq!(suit(Cpu, "Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"), WaveUse::None);
-        assert_eq!(suit(DiscreteGpu, "560.35.03"), WaveUse::None);
+        assert_eq!(suit(Cpu), WaveUse::HeavyShading);
+        assert_eq!(suit(DiscreteGpu), WaveUse::None);
+        assert_eq!(suit(IntegratedGpu), WaveUse::None);
         let with = |ray_tree, textures, bump| crate::frame::Features {
             ray_tree,
             textures,
             bump,
             ..crate::frame::Features::all(0, 0)
         };
-        let some = WaveUse::TexturedRayTrees;
-        assert!(some.takes(&with(true, true, false)) && some.takes(&with(true, false, true)));
-        assert!(!some.takes(&with(true, false, false)) && !some.takes(&with(false, true, true)));
+        let some = WaveUse::HeavyShading;
+        assert!(some.takes(&with(true, true, false)) && some.takes(&with(false, false, true)));
+        assert!(!some.takes(&with(true, false, false)) && !some.takes(&with(false, true, false)));
         assert!(WaveUse::All.takes(&with(false, false, false)));
         assert!(!WaveUse::None.takes(&with(true, true, true)));
     }

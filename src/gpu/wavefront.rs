@@ -11,9 +11,9 @@ use super::pipeline::{StagePipeline, WORKGROUP};
 pub enum WaveUse {
     /// None: `main_rows` traces them in one kernel.
     None,
-    /// Those with a ray tree (reflection or refraction to `max_depth`) and a colour
-    /// texture or a bump or normal map: a heavy shading block.
-    TexturedRayTrees,
+    /// Those with a heavy shading block: a bump or normal map, or a ray tree (reflection
+    /// or refraction to `max_depth`) over colour textures.
+    HeavyShading,
     /// All.
     All,
 }
@@ -23,7 +23,7 @@ impl WaveUse {
     pub fn takes(self, features: &crate::frame::Features) -> bool {
         match self {
             Self::None => false,
-            Self::TexturedRayTrees => features.ray_tree && (features.textures || features.bump),
+            Self::HeavyShading => features.bump || (features.ray_tree && features.textures),
             Self::All => true,
         }
     }
