@@ -9,7 +9,7 @@ use crate::types::{
     Params,
 };
 
-pub use crate::buffers::{FLAT_GROUP, FLAT_GROUPED_MESHES, FLAT_GROUPS, FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
+pub use crate::buffers::{FLAT_GROUP, FLAT_GROUPED_MESHES, FLAT_GROUPS, FLAT_MAX_ANALYTIC, FLAT_MESH_GROUPS, FLAT_MAX_MESHES, FLAT_OBJECTS};
 
 /// Lights a scene has at most for the trace stage to read them from a uniform buffer
 /// (`LIGHT_TABLE_SIZE` in shaders/trace.wgsl: 16 KiB, the least uniform block size
@@ -72,6 +72,10 @@ pub struct Features {
     /// walks test the boxes of groups of [`FLAT_GROUP`] meshes first and a mesh's box
     /// only where some ray of the row enters its group's (`SceneBuffers::flat_groups`).
     pub flat_grouped: bool,
+    /// With `flat`: more analytic objects than [`FLAT_GROUPED_MESHES`], so that the flat
+    /// walks test the boxes of groups of [`FLAT_GROUP`] of them first (as `flat_grouped`
+    /// does for meshes).
+    pub flat_analytic_grouped: bool,
     /// With the row packets, each lane traces four pixels (the `main_quads` entry point
     /// of shaders/trace.wgsl; not a pipeline constant): one mesh in world space without
     /// a ray tree. Elsewhere each lane traces one pixel and its ray tree: on flat scenes
@@ -136,6 +140,7 @@ impl Features {
             flat: false,
             flat_instances: false,
             flat_grouped: false,
+            flat_analytic_grouped: false,
             quads: false,
             analytic_kinds: ALL_ANALYTIC_KINDS,
             meshes: true,
@@ -169,6 +174,7 @@ impl Features {
             flat: self.flat && packets,
             flat_instances: self.flat_instances && packets,
             flat_grouped: self.flat_grouped && packets,
+            flat_analytic_grouped: self.flat_analytic_grouped && packets,
             ..*self
         }
     }
@@ -200,6 +206,7 @@ impl Features {
             flat_grouped: flat
                 && buffers.instances > 0
                 && buffers.flat_objects.len() - buffers.flat_analytic as usize > FLAT_GROUPED_MESHES,
+            flat_analytic_grouped: flat && buffers.flat_analytic as usize > FLAT_GROUPED_MESHES,
             analytic_kinds: analytic_kinds(buffers),
             meshes: buffers.objects.iter().any(|o| o.kind == OBJECT_MESH),
             vertex_attributes: !buffers.vertices.is_empty(),
@@ -241,6 +248,7 @@ impl Features {
             ("FLAT", b(self.flat)),
             ("FLAT_INSTANCES", b(self.flat_instances)),
             ("FLAT_GROUPED", b(self.flat_grouped)),
+            ("FLAT_ANALYTIC_GROUPED", b(self.flat_analytic_grouped)),
             ("ANALYTIC", b(self.analytic())),
             ("SPHERES", b(self.has_analytic(OBJECT_SPHERE))),
             ("CYLINDERS", b(self.has_analytic(OBJECT_CYLINDER))),

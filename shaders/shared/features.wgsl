@@ -17,6 +17,9 @@ override FLAT_INSTANCES: bool = false;
 // With FLAT_INSTANCES: more meshes than FLAT_GROUPED_MESHES, so the flat walks test
 // the boxes of groups of FLAT_GROUP meshes first (shared/rows.wgsl, `entered_grouped`).
 override FLAT_GROUPED: bool = false;
+// With FLAT: more analytic objects than FLAT_GROUPED_MESHES, so the flat walks test the
+// boxes of groups of FLAT_GROUP of them first (shared/rows.wgsl, `entered_analytic`).
+override FLAT_ANALYTIC_GROUPED: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;
 // With ANALYTIC: which analytic kinds occur. The intersection and surface code of an

@@ -1,6 +1,6 @@
 // Each lane walks the BVH alone: the form of this module wherever the row packets of
 // shared/rows.wgsl are not used (no subgroups of exactly 8 lanes, a GL adapter, scenes
-// over the flat table's limits: more than 32 analytic objects or 96 meshes). Twin:
+// over the flat table's limits: more than 128 analytic objects or 96 meshes). Twin:
 // src/cpu/bvh.rs.
 
 const PACKETS: bool = false;

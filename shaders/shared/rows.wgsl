@@ -9,7 +9,7 @@
 //
 // This module replaces shared/lanes.wgsl (each lane walks alone) where the host chose
 // it (src/gpu/mod.rs: subgroups of exactly 8 lanes; the scene one mesh in world space,
-// or flat: at most 32 analytic objects and 96 meshes). One mesh without a ray tree:
+// or flat: at most 128 analytic objects and 96 meshes). One mesh without a ray tree:
 // each lane traces four pixels, so that a row's walk serves 32 rays (`traverse_row4`).
 // Otherwise each lane traces one pixel and its ray tree (`traverse_row1`). Its contract:
 // every call of `traverse_row4` or `traverse_row1` is made by all 8 lanes of the
@@ -31,7 +31,7 @@ const PACKETS: bool = true;
 // lane by lane at a loop's index (one scalar load per word probably only at a constant
 // offset: `nir_src_is_always_uniform`). So the row reads an entry two words a lane and hands
 // them out (`row_flat_object`; docs/performance.md, twelfth stop).
-const FLAT_OBJECTS: u32 = 128u;
+const FLAT_OBJECTS: u32 = 224u;
 // Four words per object.
 @group(0) @binding(99) var<uniform> flat_objects: array<vec4<u32>, 4u * FLAT_OBJECTS>;
 
@@ -63,9 +63,12 @@ fn row_flat_object(i: u32, lane: u32) -> Object {
 // branch (docs/performance.md), a test skipped with an `if` still costs its pass; the
 // walks instead loop over the bits of the entries entered, one pass for each.
 // After the entries' boxes, FLAT_GROUPS group boxes (`SceneBuffers::flat_groups`), each
-// holding the boxes of FLAT_GROUP meshes, for FLAT_GROUPED (`entered_grouped`).
+// holding the boxes of FLAT_GROUP meshes (for FLAT_GROUPED) or analytic objects (for
+// FLAT_ANALYTIC_GROUPED; `entered_grouped`).
 const FLAT_GROUP: u32 = 8u;
-const FLAT_GROUPS: u32 = 12u;
+const FLAT_GROUPS: u32 = 28u;
+// The group boxes of meshes come first, then those of analytic objects.
+const FLAT_MESH_GROUPS: u32 = 12u;
 // The boxes as `FlatBox`es of two words each (`lo`, `hi`), read by `row_flat_box`.
 @group(0) @binding(95) var<uniform> flat_boxes: array<vec4<f32>, 2u * (FLAT_OBJECTS + FLAT_GROUPS)>;
 
@@ -97,9 +100,9 @@ fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, 
     return bits;
 }
 
-// `entered_flat` for meshes [first, first + n) (n at most 32) of the groups from `group`
-// (FLAT_GROUPED): only the meshes of groups whose box some ray of the row enters are
-// tested. A group's box holds its meshes' boxes, so the bits are `entered_flat`'s (on
+// `entered_flat` for entries [first, first + n) (n at most 32) of the groups from `group`
+// (FLAT_GROUPED, FLAT_ANALYTIC_GROUPED): only the entries of groups whose box some ray of
+// the row enters are tested. A group's box holds its meshes' boxes, so the bits are `entered_flat`'s (on
 // Mesa 22.3, the box tests of 64 instances that a camera ray missed cost more than its
 // walk of the floor; docs/performance.md). Called by all lanes of the row together.
 fn entered_grouped(first: u32, n: u32, group: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
@@ -142,6 +145,32 @@ fn entered_meshes(word: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: b
 // The number of 32-mesh words of the flat table.
 fn mesh_words() -> u32 {
     return (params.flat_meshes + 31u) / 32u;
+}
+
+// The flat table's analytic objects this lane's ray enters, 32 to a `word`.
+fn entered_analytic(word: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    let first = 32u * word;
+    let n = analytic_in_word(word);
+    if FLAT_ANALYTIC_GROUPED {
+        return entered_grouped(first, n, FLAT_MESH_GROUPS + (32u / FLAT_GROUP) * word, o, inv_d, t_max, live);
+    }
+    return entered_flat(first, n, o, inv_d, t_max, live);
+}
+
+// `entered_analytic` for a lane's four rays: the analytic objects any of them enters.
+fn entered_analytic4(word: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    return entered_analytic(word, r.o0, inv0, t_max.x, live.x) | entered_analytic(word, r.o1, inv1, t_max.y, live.y)
+        | entered_analytic(word, r.o2, inv2, t_max.z, live.z) | entered_analytic(word, r.o3, inv3, t_max.w, live.w);
+}
+
+// The number of 32-entry words of the flat table's analytic objects (at least one).
+fn analytic_words() -> u32 {
+    return max((params.flat_analytic + 31u) / 32u, 1u);
+}
+
+// The flat table's analytic objects in `word` (32 at most).
+fn analytic_in_word(word: u32) -> u32 {
+    return min(params.flat_analytic - min(32u * word, params.flat_analytic), 32u);
 }
 
 // `entered_flat` for a lane's four rays: the entries any of them enters.
@@ -323,10 +352,12 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     let inv3 = safe_inverse(r.d3);
     // The analytic objects some ray of the row enters, one pass each (at least one: the
     // loop's exit test is at its end, see `trace_radiance_row`).
-    var bits = row_or(entered_flat4(0u, params.flat_analytic, r, inv0, inv1, inv2, inv3, r.t_max, live));
+    // A word of 32 at a time, each found as the walk reaches its word.
+    var aword = 0u;
+    var bits = row_or(entered_analytic4(0u, r, inv0, inv1, inv2, inv3, r.t_max, live));
     loop {
         if bits != 0u {
-            let i = first_entered(bits);
+            let i = 32u * aword + first_entered(bits);
             let obj = row_flat_object(i, lane);
             live.x = live.x && !cross_analytic(obj, obj.root, r.o0, r.d0, shadow, &a0);
             live.y = live.y && !cross_analytic(obj, obj.root, r.o1, r.d1, shadow, &a1);
@@ -334,6 +365,13 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
             live.w = live.w && !cross_analytic(obj, obj.root, r.o3, r.d3, shadow, &a3);
         }
         bits &= bits - 1u;
+        loop {
+            if bits != 0u || aword + 1u >= analytic_words() {
+                break;
+            }
+            aword += 1u;
+            bits = row_or(entered_analytic4(aword, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+        }
         continuing {
             break if bits == 0u || (shadow && !row_any(any(live)));
         }
@@ -448,13 +486,22 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     let inv_d = safe_inverse(d);
     // The analytic objects some ray of the row enters, one pass each (at least one: the
     // loop's exit test is at its end, see `trace_radiance_row`).
-    var bits = row_or(entered_flat(0u, params.flat_analytic, o, inv_d, t_max, alive));
+    // A word of 32 at a time, each found as the walk reaches its word.
+    var aword = 0u;
+    var bits = row_or(entered_analytic(0u, o, inv_d, t_max, alive));
     loop {
         if bits != 0u {
-            let obj = row_flat_object(first_entered(bits), lane);
+            let obj = row_flat_object(32u * aword + first_entered(bits), lane);
             alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
         }
         bits &= bits - 1u;
+        loop {
+            if bits != 0u || aword + 1u >= analytic_words() {
+                break;
+            }
+            aword += 1u;
+            bits = row_or(entered_analytic(aword, o, inv_d, a.hit.t, alive));
+        }
         // Shadow rays leave once the row's are all blocked (1.03x to 1.08x, paired).
         continuing {
             break if bits == 0u || (shadow && !row_any(alive));

@@ -8,8 +8,8 @@ use crate::bvh::Aabb;
 use crate::types::{FlatBox, OBJECT_MESH, Object, PACKED_LEAF, PACKED_NONE, PackedNode};
 
 /// The most analytic objects a flat scene may have: the row walks test those whose box
-/// some ray of the row enters, found as the bits of one word.
-pub const FLAT_MAX_ANALYTIC: usize = 32;
+/// some ray of the row enters, found 32 at a time as the bits of a word.
+pub const FLAT_MAX_ANALYTIC: usize = 128;
 
 /// The most meshes a flat scene may have (the world mesh and instances): the row walks
 /// find the meshes entered a word of 32 at a time, and a ray tests every box.
@@ -24,11 +24,16 @@ pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + FLAT_MAX_MESHES;
 /// only where some ray of the row enters it (`FLAT_GROUP` in shaders/shared/rows.wgsl).
 pub const FLAT_GROUP: usize = 8;
 
-/// Group boxes in all ([`FlatTable::groups`]).
-pub const FLAT_GROUPS: usize = FLAT_MAX_MESHES / FLAT_GROUP;
+/// Group boxes of meshes ([`FlatTable::groups`] holds them first).
+pub const FLAT_MESH_GROUPS: usize = FLAT_MAX_MESHES / FLAT_GROUP;
 
-/// Meshes a flat scene has at most for its walks to test every mesh's box: with more,
-/// they test group boxes first (`Features::flat_grouped`). Measured on Mesa 22.3 (docs/
+/// Group boxes in all ([`FlatTable::groups`]): [`FLAT_MESH_GROUPS`] of meshes, then those
+/// of analytic objects.
+pub const FLAT_GROUPS: usize = FLAT_MESH_GROUPS + FLAT_MAX_ANALYTIC / FLAT_GROUP;
+
+/// Meshes (or analytic objects) a flat scene has at most for its walks to test every
+/// one's box: with more, they test group boxes first (`Features::flat_grouped`,
+/// `Features::flat_analytic_grouped`). Measured on Mesa 22.3 (docs/
 /// performance.md, twelfth stop): 64 instances 1.17x faster with the groups, 25 0.98x,
 /// and example.toml (3 analytic objects, one mesh) 0.88x with groups of both kinds.
 pub const FLAT_GROUPED_MESHES: usize = 32;
@@ -54,13 +59,17 @@ pub fn group_box(boxes: &[FlatBox]) -> FlatBox {
     g
 }
 
-/// The group boxes of a table's meshes (`boxes`: the boxes of its meshes, in order):
-/// one for each [`FLAT_GROUP`] of them, [`FLAT_GROUPS`] in all (those past the meshes
-/// zero: no walk tests them).
-pub fn group_boxes(boxes: &[FlatBox]) -> Vec<FlatBox> {
+/// The group boxes of a table's meshes and analytic objects (their boxes, each in
+/// order): one for each [`FLAT_GROUP`] of meshes from 0, one for each of analytic objects
+/// from [`FLAT_MESH_GROUPS`], [`FLAT_GROUPS`] in all (the others zero: no walk tests
+/// them).
+pub fn group_boxes(meshes: &[FlatBox], analytic: &[FlatBox]) -> Vec<FlatBox> {
     let mut groups = vec![FlatBox::default(); FLAT_GROUPS];
-    for (g, chunk) in boxes.chunks(FLAT_GROUP).enumerate() {
+    for (g, chunk) in meshes.chunks(FLAT_GROUP).enumerate() {
         groups[g] = group_box(chunk);
+    }
+    for (g, chunk) in analytic.chunks(FLAT_GROUP).enumerate() {
+        groups[FLAT_MESH_GROUPS + g] = group_box(chunk);
     }
     groups
 }
@@ -116,7 +125,7 @@ pub struct FlatTable {
     pub boxes: Vec<FlatBox>,
     /// Analytic entries at the start.
     pub analytic: u32,
-    /// The group boxes of the meshes ([`group_boxes`]).
+    /// The group boxes of the meshes and analytic objects ([`group_boxes`]).
     pub groups: Vec<FlatBox>,
 }
 
@@ -151,7 +160,8 @@ pub fn table(objects: &[Object], bounds: &[Option<Aabb>], packed_roots: &[u32]) 
             t.boxes.push(flat_box(bounds[i]));
         }
     }
-    t.groups = group_boxes(&t.boxes[t.analytic as usize..]);
+    let (analytic, meshes) = t.boxes.split_at(t.analytic as usize);
+    t.groups = group_boxes(meshes, analytic);
     Some(t)
 }
 
@@ -290,7 +300,8 @@ mod tests {
                 }))
             })
             .collect();
-        let groups = group_boxes(&boxes);
+        // The first 20 as meshes, the last 11 as analytic objects.
+        let groups = group_boxes(&boxes, &boxes[9..]);
         assert_eq!(groups.len(), FLAT_GROUPS);
         for (i, b) in boxes.iter().enumerate() {
             let g = &groups[i / FLAT_GROUP];
@@ -298,10 +309,19 @@ mod tests {
                 assert!(g.lo[a] <= b.lo[a] && g.hi[a] >= b.hi[a], "mesh {i}, axis {a}");
             }
         }
-        // Each group is the tightest box around its meshes: a corner of it is one of theirs.
+        for (i, b) in boxes[9..].iter().enumerate() {
+            let g = &groups[FLAT_MESH_GROUPS + i / FLAT_GROUP];
+            for a in 0..3 {
+                assert!(g.lo[a] <= b.lo[a] && g.hi[a] >= b.hi[a], "analytic {i}, axis {a}");
+            }
+        }
+        // Each group is the tightest box around its entries: a corner of it is one of theirs.
         assert_eq!(groups[2].lo[0], boxes[16].lo[0]);
         assert_eq!(groups[2].hi[0], boxes[19].hi[0]);
         assert_eq!(groups[3], FlatBox::default(), "no meshes past the 20th");
+        assert_eq!(groups[FLAT_MESH_GROUPS + 1].lo[0], boxes[17].lo[0]);
+        assert_eq!(groups[FLAT_MESH_GROUPS + 1].hi[0], boxes[19].hi[0]);
+        assert_eq!(groups[FLAT_MESH_GROUPS + 2], FlatBox::default(), "11 analytic: 2 groups");
         let unbounded = group_box(&[boxes[0], flat_box(None)]);
         assert_eq!(unbounded.lo[3], 1.0, "a group with an unbounded entry is unbounded");
     }

@@ -10,7 +10,7 @@ use glam::{Mat4, Vec3};
 use std::time::Instant;
 
 pub mod flat;
-pub use flat::{FLAT_GROUP, FLAT_GROUPED_MESHES, FLAT_GROUPS, FLAT_MAX_ANALYTIC, FLAT_MAX_MESHES, FLAT_OBJECTS};
+pub use flat::{FLAT_GROUP, FLAT_GROUPED_MESHES, FLAT_GROUPS, FLAT_MAX_ANALYTIC, FLAT_MESH_GROUPS, FLAT_MAX_MESHES, FLAT_OBJECTS};
 
 /// Build settings of the two levels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,7 +97,7 @@ pub struct SceneBuffers {
     pub flat_analytic: u32,
     /// The world box of each entry of `flat_objects`.
     pub flat_boxes: Vec<FlatBox>,
-    /// The boxes of groups of its meshes ([`flat::group_boxes`]; empty where the scene
+    /// The boxes of groups of its meshes and analytic objects ([`flat::group_boxes`]; empty where the scene
     /// is not flat).
     pub flat_groups: Vec<FlatBox>,
     /// Nodes of the top-level BVH (zero when it is empty).

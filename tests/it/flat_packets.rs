@@ -371,9 +371,27 @@ fn scenes_over_the_flat_limit_walk_the_top_level() {
         }
         extra
     };
-    // Exactly as many analytic objects as the flat walks' word of bits holds (bit 31
-    // set): still flat, the same image, with the ray tree.
     let base = SceneBuffers::build(&scene(0, ""), &AccelOptions::default()).unwrap();
+    // One word of the flat walks' bits and a few of the next (the analytic objects
+    // entered are found a word of 32 at a time), over FLAT_GROUPED_MESHES, so that the
+    // row walks test the group boxes first: still flat, the same image, with and
+    // without the ray tree.
+    let two_words = 40 - base.flat_analytic as usize;
+    for depth in [0, 3] {
+        let scene_two = scene(depth, &spheres(two_words));
+        assert_eq!(packets_and_flat(gpu, &scene_two), (true, true));
+        assert!(
+            features(&scene_two).flat_analytic_grouped,
+            "40 analytic objects: groups first"
+        );
+        compare(&format!("two-words-{depth}"), &scene_two, gpu, &lanes);
+    }
+    assert!(
+        !features(&scene(0, &spheres(1))).flat_analytic_grouped,
+        "few: every box tested"
+    );
+    // Exactly as many analytic objects as the flat table holds (every bit of its last
+    // word set): still flat, the same image, with the ray tree.
     let full = strahl::frame::FLAT_MAX_ANALYTIC - base.flat_analytic as usize;
     let scene_full = scene(2, &spheres(full));
     let buffers = SceneBuffers::build(&scene_full, &AccelOptions::default()).unwrap();

@@ -154,6 +154,10 @@ fn wgsl_constants_match_rust() {
         ("FLAT_GROUP", U32(strahl::frame::FLAT_GROUP as u32)),
         ("FLAT_GROUPS", U32(strahl::frame::FLAT_GROUPS as u32)),
         (
+            "FLAT_MESH_GROUPS",
+            U32(strahl::frame::FLAT_MESH_GROUPS as u32),
+        ),
+        (
             "LIGHT_TABLE_SIZE",
             U32(strahl::frame::LIGHT_TABLE_SIZE as u32),
         ),
