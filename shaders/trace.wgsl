@@ -12,7 +12,7 @@
 // The same lights as a uniform buffer, where there are at most LIGHT_TABLE_SIZE of them
 // (LIGHT_TABLE). The loops over the lights read light i in every lane at once: a storage
 // buffer costs Mesa 22.3's llvmpipe a loop over the lanes per word, a uniform buffer at a
-// loop's index one load per lane and word (see shared/rows.wgsl, `flat_objects`).
+// loop's index one load per lane and word (see shared/flat.wgsl, `flat_objects`).
 const LIGHT_TABLE_SIZE: u32 = 256u;
 // Four words per light: with PACKETS the row loads a light two words a lane
 // (`row_light` in shared/rows.wgsl).

@@ -9,16 +9,16 @@ override TWO_LEVEL: bool = true;
 override PACKED_NODES: bool = false;
 // With TWO_LEVEL and the row packets only: few objects (`flat_objects`), so a ray tests
 // the list of analytic objects and walks each mesh's packed BVH (PACKED_NODES, where
-// there is a mesh) instead of the top-level BVH (shared/rows.wgsl, `traverse_flat1`).
+// there is a mesh) instead of the top-level BVH (shared/flat.wgsl, `traverse_flat1`).
 override FLAT: bool = false;
 // With FLAT: some mesh is an instance (in its own space); off: the one mesh is the world
 // mesh, walked in world space.
 override FLAT_INSTANCES: bool = false;
 // With FLAT_INSTANCES: more meshes than FLAT_GROUPED_MESHES, so the flat walks test
-// the boxes of groups of FLAT_GROUP meshes first (shared/rows.wgsl, `entered_grouped`).
+// the boxes of groups of FLAT_GROUP meshes first (shared/flat.wgsl, `entered_grouped`).
 override FLAT_GROUPED: bool = false;
 // With FLAT: more analytic objects than FLAT_GROUPED_MESHES, so the flat walks test the
-// boxes of groups of FLAT_GROUP of them first (shared/rows.wgsl, `entered_analytic`).
+// boxes of groups of FLAT_GROUP of them first (shared/flat.wgsl, `entered_analytic`).
 override FLAT_ANALYTIC_GROUPED: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;

@@ -72,7 +72,7 @@ struct Object {
     flags: u32,
 }
 
-// The world box of an entry of the flat walks' object table (shared/rows.wgsl): `lo.w`
+// The world box of an entry of the flat walks' object table (shared/flat.wgsl): `lo.w`
 // is 1 for an unbounded entry (a plane), which every ray enters. Twin: `FlatBox` in
 // src/types.rs.
 struct FlatBox {
@@ -181,7 +181,7 @@ struct Params {
     packed_root: u32,
     // Spread angle (radians) of a camera ray's cone: the angle one pixel subtends.
     pixel_spread: f32,
-    // FLAT scenes: the analytic entries at the start of `flat_objects` (shared/rows.wgsl)
+    // FLAT scenes: the analytic entries at the start of `flat_objects` (shared/flat.wgsl)
     // and the mesh entries after them.
     flat_analytic: u32,
     flat_meshes: u32,

@@ -1,5 +1,5 @@
 //! The flat walks' object table: a scene of at most [`FLAT_OBJECTS`] objects, listed for
-//! the row packets (`flat_objects` in shaders/shared/rows.wgsl; twin `traverse_flat` in
+//! the row packets (`flat_objects` in shaders/shared/flat.wgsl; twin `traverse_flat` in
 //! src/cpu/bvh.rs), its analytic objects first and its meshes (the world mesh and any
 //! instances) after them, each mesh with its BVH in the packed layout.
 
@@ -16,12 +16,12 @@ pub const FLAT_MAX_ANALYTIC: usize = 128;
 pub const FLAT_MAX_MESHES: usize = 96;
 
 /// Objects a flat scene has at most (analytic ones and meshes): the size of the row
-/// packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/rows.wgsl).
+/// packets' uniform object table (`FLAT_OBJECTS` in shaders/shared/flat.wgsl).
 pub const FLAT_OBJECTS: usize = FLAT_MAX_ANALYTIC + FLAT_MAX_MESHES;
 
 /// Meshes of the flat table under one group box: where a scene has more meshes than
 /// [`FLAT_GROUPED_MESHES`], the row walks test a group's box first and its meshes' boxes
-/// only where some ray of the row enters it (`FLAT_GROUP` in shaders/shared/rows.wgsl).
+/// only where some ray of the row enters it (`FLAT_GROUP` in shaders/shared/flat.wgsl).
 pub const FLAT_GROUP: usize = 8;
 
 /// Group boxes of meshes ([`FlatTable::groups`] holds them first).

@@ -435,7 +435,7 @@ fn enters_flat(b: &crate::types::FlatBox, origin: Vec3, inv_d: Vec3, t_max: f32)
 /// `SceneBuffers::flat_objects`): every analytic object in the table's order whose box
 /// the ray enters, then each mesh's packed BVH (the ray in the mesh's space) whose box
 /// it enters before the nearest hit so far, joined as [`join_flat`] says. Twin of the
-/// row packets' `traverse_flat1` and `traverse_flat4` in `shaders/shared/rows.wgsl`
+/// row packets' `traverse_flat1` and `traverse_flat4` in `shaders/shared/flat.wgsl`
 /// (which test an entry when some ray of the row enters its box: the same hits).
 pub fn traverse_flat(
     scene: &SceneView,

@@ -115,7 +115,7 @@ impl Tables {
     ) -> Self {
         // The row packets' flat walks read their object table from a uniform buffer of
         // `FLAT_OBJECTS`, and its boxes from one of `FLAT_OBJECTS` entries' boxes and
-        // then `FLAT_GROUPS` group boxes (shared/rows.wgsl).
+        // then `FLAT_GROUPS` group boxes (shared/flat.wgsl).
         let flat = packets.then(|| {
             use crate::frame::{FLAT_GROUPS, FLAT_OBJECTS};
             let mut boxes = vec![crate::types::FlatBox::default(); FLAT_OBJECTS];

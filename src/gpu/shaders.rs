@@ -41,6 +41,11 @@ const ROWS: Source = (
     "shared/rows.wgsl",
     include_str!("../../shaders/shared/rows.wgsl"),
 );
+/// The row packets' walks of flat scenes, beside [`ROWS`].
+const FLAT: Source = (
+    "shared/flat.wgsl",
+    include_str!("../../shaders/shared/flat.wgsl"),
+);
 const TEXTURE: Source = (
     "shared/texture.wgsl",
     include_str!("../../shaders/shared/texture.wgsl"),
@@ -169,12 +174,13 @@ impl ShaderDir {
 }
 
 impl Stage {
-    /// The stage's modules in order; with `packets`, shared/rows.wgsl (the row packets)
-    /// in place of shared/lanes.wgsl.
+    /// The stage's modules in order; with `packets`, shared/rows.wgsl and
+    /// shared/flat.wgsl (the row packets) in place of shared/lanes.wgsl.
     pub fn modules(&self, packets: bool) -> impl Iterator<Item = Source> + '_ {
-        self.modules
-            .iter()
-            .map(move |&m| if packets && m == LANES { ROWS } else { m })
+        self.modules.iter().flat_map(move |&m| {
+            let rows = packets && m == LANES;
+            [if rows { ROWS } else { m }].into_iter().chain(rows.then_some(FLAT))
+        })
     }
 
     /// The complete WGSL source of the stage, with its geometry arrays in one binding
