@@ -21,8 +21,16 @@ pub struct AccelOptions {
     pub tlas: BuildOptions,
     /// Mesh instances are baked into the world mesh when the scene has at most this many
     /// triangles (instances counted again; see `scene::flatten`), so that one packed BVH
-    /// holds every triangle; zero keeps every instance in the two-level BVH.
+    /// holds every triangle, and quads as two triangles each where the world mesh stays
+    /// within it; zero keeps every instance in the two-level BVH and every quad analytic.
     pub flatten_triangles: u64,
+}
+
+/// Whether quads are baked into the world mesh as two triangles each (with
+/// [`AccelOptions::flatten_triangles`] above zero): `STRAHL_QUAD_TRIANGLES=0` keeps them
+/// analytic, for measuring the two against each other (docs/performance.md).
+fn quad_triangles() -> bool {
+    std::env::var("STRAHL_QUAD_TRIANGLES").map_or(true, |v| v.trim() != "0")
 }
 
 /// The default [`AccelOptions::flatten_triangles`]: about 250 MB of buffers at most.
@@ -122,7 +130,7 @@ impl SceneBuffers {
     /// Build the BVHs and pack the scene's buffers.
     pub fn build(scene: &Scene, options: &AccelOptions) -> Result<Self> {
         let start = Instant::now();
-        let geometry = scene.geometry_flattened(options.flatten_triangles);
+        let geometry = scene.geometry_flattened(options.flatten_triangles, quad_triangles());
         let mut out = SceneBuffers::default();
 
         // Bottom level: the world mesh and every instanced mesh, each a BVH in its space.

@@ -124,6 +124,14 @@ pub struct Material {
     pub normal_map: Option<usize>,
 }
 
+impl Material {
+    /// Whether it reads a texture (colour, height or normal map), so that its surfaces
+    /// need their uvs.
+    pub fn textured(&self) -> bool {
+        self.texture.is_some() || self.bump.is_some() || self.normal_map.is_some()
+    }
+}
+
 /// A light in world space.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {

@@ -28,6 +28,7 @@ mod models_cli;
 mod packets;
 mod pipeline_cache;
 mod production;
+mod quad_triangles;
 mod robust_cli;
 mod sampling;
 mod scene_features;
