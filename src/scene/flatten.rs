@@ -76,7 +76,7 @@ impl Scene {
         let mut world = self.world_mesh.clone();
         let mut objects = Vec::with_capacity(self.objects.len());
         for o in &self.objects {
-            if let (Shape::Quad, Some(m), true) = (o.shape, o.material, bake_quads) {
+            if let (true, Some(m)) = (bake_quads && bakes(o), o.material) {
                 world.append_transformed(&quad_mesh(m), &o.object_to_world);
                 continue;
             }
