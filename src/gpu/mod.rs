@@ -7,6 +7,7 @@ pub mod pipeline;
 pub mod reconstruct;
 pub mod renderer;
 pub mod shaders;
+pub mod specialise;
 pub mod split;
 pub mod trace;
 pub mod wavefront;

@@ -98,6 +98,13 @@ pub fn layout_entries(bindings: &[Binding]) -> Vec<wgpu::BindGroupLayoutEntry> {
         .collect()
 }
 
+/// Whether stages are specialised before the driver sees them
+/// ([`super::specialise`]); `STRAHL_SPECIALISE=0` hands wgpu the constants instead (for
+/// measuring the two against each other).
+fn specialising() -> bool {
+    std::env::var("STRAHL_SPECIALISE").map_or(true, |v| v.trim() != "0")
+}
+
 /// A compute pipeline with its bind group layout.
 pub struct StagePipeline {
     /// Layout of bind group 0.
@@ -130,7 +137,15 @@ impl StagePipeline {
         entry: &str,
         constants: &[(&str, f64)],
     ) -> Result<Self, String> {
+        // The layout declares every binding of the source, used by `entry` or not, so
+        // that one set of buffers binds to every entry point and feature set.
         let bindings = bindings_of(&parsed);
+        let (parsed, constants) = if specialising() {
+            let m = super::specialise::specialise(&parsed, entry, constants).map_err(|e| format!("{}: {e}", stage.name))?;
+            (m, &[][..])
+        } else {
+            (parsed, constants)
+        };
         // Errors (a constant the stage does not declare, say) come back as values:
         // outside an error scope wgpu panics on them.
         let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);

@@ -327,3 +327,48 @@ fn the_task_stack_holds_the_ray_tree() {
     assert_eq!(stack(0, 0.5), 1);
     assert_eq!(stack(5, 0.0), 1);
 }
+
+/// The trace stage specialised to a scene's constants keeps only the walk that scene
+/// takes: one mesh in world space keeps the packed walk and drops the flat and top-level
+/// walks; a flat scene keeps its flat walk. Every entry point specialises to a module
+/// that validates.
+#[test]
+fn specialising_drops_the_walks_a_scene_does_not_take() {
+    use strahl::gpu::shaders::TRACE_STAGE;
+    use strahl::gpu::specialise::specialise;
+    let split = strahl::gpu::split::SplitLayout::unsplit();
+    let module = TRACE_STAGE
+        .parse(&TRACE_STAGE.source_from(&split, true, None))
+        .unwrap();
+    let has = |m: &naga::Module, name: &str| {
+        m.functions
+            .iter()
+            .any(|(_, f)| f.name.as_deref() == Some(name))
+    };
+    for name in ["traverse_packet1", "traverse_flat1", "traverse_live"] {
+        assert!(has(&module, name), "the source has no {name}");
+    }
+    let one_mesh = [
+        ("TWO_LEVEL", 0.0),
+        ("PACKED_NODES", 1.0),
+        ("FLAT", 0.0),
+        ("ANALYTIC", 0.0),
+    ];
+    let m = specialise(&module, "main_rows", &one_mesh).unwrap();
+    assert!(has(&m, "traverse_packet1"));
+    assert!(!has(&m, "traverse_flat1") && !has(&m, "traverse_live"));
+    assert!(
+        m.functions.len() * 3 < module.functions.len() * 2,
+        "{} of {}",
+        m.functions.len(),
+        module.functions.len()
+    );
+    let flat = [("TWO_LEVEL", 1.0), ("PACKED_NODES", 1.0), ("FLAT", 1.0)];
+    let m = specialise(&module, "main_rows", &flat).unwrap();
+    assert!(has(&m, "traverse_flat1") && !has(&m, "traverse_live"));
+    for ep in &module.entry_points {
+        let m = specialise(&module, &ep.name, &[]).unwrap();
+        assert_eq!(m.entry_points.len(), 1);
+        assert!(m.overrides.is_empty());
+    }
+}
