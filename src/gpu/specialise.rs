@@ -116,6 +116,31 @@ impl Folder<'_> {
         }
     }
 
+    /// The case a switch over `selector` takes where the constants decide it and that
+    /// case can stand in for the switch: no fall-through into it or out of it, and no
+    /// `break` of the switch in it.
+    fn chosen_case(&self, selector: Handle<Expression>, cases: &[naga::SwitchCase]) -> Option<usize> {
+        let value = match self.exprs[selector] {
+            Expression::Literal(l) => l,
+            Expression::Constant(c) => match self.globals[self.constants[c].init] {
+                Expression::Literal(l) => l,
+                _ => return None,
+            },
+            _ => return None,
+        };
+        let matches = |v: &naga::SwitchValue| match (*v, value) {
+            (naga::SwitchValue::U32(a), Literal::U32(b)) => a == b,
+            (naga::SwitchValue::I32(a), Literal::I32(b)) => a == b,
+            _ => false,
+        };
+        let k = cases
+            .iter()
+            .position(|c| matches(&c.value))
+            .or_else(|| cases.iter().position(|c| c.value == naga::SwitchValue::Default))?;
+        let into = k > 0 && cases[k - 1].fall_through;
+        (!into && !cases[k].fall_through && !breaks(&cases[k].body)).then_some(k)
+    }
+
     /// The unnamed local that `pointer` is, if it is one (see [`Known`]).
     fn temporary(&self, pointer: Handle<Expression>) -> Option<Handle<naga::LocalVariable>> {
         match self.exprs[pointer] {
@@ -164,6 +189,11 @@ impl Folder<'_> {
                         continuing: self.fold_block(continuing, &mut inside),
                         break_if,
                     }
+                }
+                Statement::Switch { selector, cases } if self.chosen_case(selector, &cases).is_some() => {
+                    let k = self.chosen_case(selector, &cases).unwrap_or_default();
+                    let body = cases.into_iter().nth(k).map(|c| c.body).unwrap_or_default();
+                    Statement::Block(self.fold_block(body, known))
                 }
                 Statement::Switch { selector, cases } => {
                     let cases: Vec<_> = cases
@@ -245,6 +275,17 @@ fn evaluated(block: &Block, out: &mut HashSet<Handle<Expression>>) {
     }
 }
 
+/// Whether `block` has a `break` that leaves the statement around it (not one of a loop
+/// or switch inside it).
+fn breaks(block: &Block) -> bool {
+    block.iter().any(|s| match s {
+        Statement::Break => true,
+        Statement::Block(b) => breaks(b),
+        Statement::If { accept, reject, .. } => breaks(accept) || breaks(reject),
+        _ => false,
+    })
+}
+
 /// Whether control never passes `s` to the statement after it.
 fn always_leaves(s: &Statement) -> bool {
     match s {
@@ -320,6 +361,25 @@ fn other(@builtin(global_invocation_id) id: vec3<u32>) {
         assert_eq!(function_names(&m), ["fast", "pick"]);
         let m = specialise(&parse(&src), "main", &[("SLOW", 1.0)]).unwrap();
         assert_eq!(function_names(&m), ["slow", "pick"]);
+    }
+
+    #[test]
+    fn a_decided_switch_is_its_case() {
+        let src = SRC
+            .replace("override SLOW: bool = false;", "override KIND: u32 = 0u;")
+            .replace(
+                "if FAST && !SLOW {\n        return fast(x);\n    }\n    return slow(x);",
+                "switch KIND { case 1u, 2u: { return fast(x); } case 3u: { return slow(x); } default: { return x; } }",
+            )
+            .replace("slow(id.x)", "x_of(id.x)")
+            .replace("fn pick", "fn x_of(x: u32) -> u32 { return x; }\nfn pick");
+        let m = specialise(&parse(&src), "main", &[]).unwrap();
+        assert_eq!(function_names(&m), ["pick"]);
+        let m = specialise(&parse(&src), "main", &[("KIND", 3.0)]).unwrap();
+        assert_eq!(function_names(&m), ["slow", "pick"]);
+        // Case 2 shares its body with case 1 (fall-through in naga): kept as a switch.
+        let m = specialise(&parse(&src), "main", &[("KIND", 2.0)]).unwrap();
+        assert_eq!(function_names(&m), ["fast", "slow", "pick"]);
     }
 
     #[test]
