@@ -60,28 +60,37 @@ fn row_shade(ray: Ray, hit: Hit, has: bool, cone: vec2<f32>, weight: vec3<f32>, 
 // (docs/performance.md): so the loop tests at its end (1.04x to 1.2x on room, water and
 // reflection), and without RAY_TREE the camera ray is the one step, with no task stack
 // and no loop (1.2x to 1.7x).
+// Each entry point holds one copy of the step without RAY_TREE (a branch on whether
+// the hit is given would hold two, and the driver would compile both).
 fn trace_radiance_row(primary: Ray, live: bool) -> vec3<f32> {
+    if !RAY_TREE {
+        primary_aov = miss_aov();
+        return row_step(primary, live, camera_cone(), vec3<f32>(1.0), true).color;
+    }
     return ray_tree_row(primary, live, Hit(), false);
 }
 
 // `trace_radiance_row` for a camera ray whose nearest hit `hit` the wavefront's first
 // kernel found (shared/wavefront.wgsl, `main_shade`).
 fn trace_radiance_row_from(primary: Ray, live: bool, hit: Hit) -> vec3<f32> {
+    if !RAY_TREE {
+        primary_aov = miss_aov();
+        return row_shade(primary, hit, live, camera_cone(), vec3<f32>(1.0), true).color;
+    }
     return ray_tree_row(primary, live, hit, true);
 }
 
-// `trace_radiance_row`, with the camera ray's hit `camera_hit` where `given`. The first
-// step's walk is then skipped by a branch of the row (Mesa 22.3 runs it anyway, with
-// every lane masked off: one pass of its loop).
+// A camera ray's cone: it starts at the eye with the pixel's spread.
+fn camera_cone() -> vec2<f32> {
+    return vec2<f32>(0.0, params.pixel_spread);
+}
+
+// `trace_radiance_row` with RAY_TREE, with the camera ray's hit `camera_hit` where
+// `given`. The first step's walk is then skipped by a branch of the row (Mesa 22.3 runs
+// it anyway, with every lane masked off: one pass of its loop).
 fn ray_tree_row(primary: Ray, live: bool, camera_hit: Hit, given: bool) -> vec3<f32> {
     primary_aov = miss_aov();
-    let cone = vec2<f32>(0.0, params.pixel_spread);
-    if !RAY_TREE {
-        if given {
-            return row_shade(primary, camera_hit, live, cone, vec3<f32>(1.0), true).color;
-        }
-        return row_step(primary, live, cone, vec3<f32>(1.0), true).color;
-    }
+    let cone = camera_cone();
     tasks[0] = RayTask(primary.origin, 0u, primary.dir, vec3<f32>(1.0), cone);
     var count = u32(live);
     var color = vec3<f32>(0.0);

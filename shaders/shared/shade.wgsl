@@ -269,7 +269,9 @@ fn offset_origin(p: vec3<f32>, n: vec3<f32>, m: vec3<f32>) -> vec3<f32> {
 fn surface_texture(s: Surface, mat: Material) -> vec3<f32> {
     let textured = TEXTURES && mat.texture != NO_TEXTURE;
     var c = vec3<f32>(1.0);
-    if row_any(textured) {
+    // TEXTURES outside the call too, so that naga decides the branch without textures
+    // (src/gpu/specialise.rs) and the lookup is not compiled.
+    if TEXTURES && row_any(textured) {
         let t = sample_filtered(mat.texture, s.uv, s.lod, mat.flags).rgb;
         if textured {
             c = t;
