@@ -14,11 +14,13 @@ override FLAT: bool = false;
 // With FLAT: some mesh is an instance (in its own space); off: the one mesh is the world
 // mesh, walked in world space.
 override FLAT_INSTANCES: bool = false;
-// With FLAT_INSTANCES: more meshes than FLAT_GROUPED_MESHES, so the flat walks test
-// the boxes of groups of FLAT_GROUP meshes first (shared/flat.wgsl, `entered_grouped`).
+// With FLAT_INSTANCES: more meshes than FLAT_GROUPED_MESHES (32), so the flat walks test
+// the boxes of groups of FLAT_GROUP meshes first (shared/flat.wgsl, `entered_grouped`),
+// and the meshes take more than one word of 32.
 override FLAT_GROUPED: bool = false;
-// With FLAT: more analytic objects than FLAT_GROUPED_MESHES, so the flat walks test the
-// boxes of groups of FLAT_GROUP of them first (shared/flat.wgsl, `entered_analytic`).
+// With FLAT: more analytic objects than FLAT_GROUPED_MESHES (32), so the flat walks test
+// the boxes of groups of FLAT_GROUP of them first (shared/flat.wgsl, `entered_analytic`),
+// and they take more than one word of 32.
 override FLAT_ANALYTIC_GROUPED: bool = false;
 // Spheres, cylinders, quads or planes exist.
 override ANALYTIC: bool = true;

@@ -182,12 +182,16 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
             live.w = live.w && !cross_analytic(obj, obj.root, r.o3, r.d3, shadow, &a3);
         }
         bits &= bits - 1u;
-        loop {
-            if bits != 0u || aword + 1u >= analytic_words() {
-                break;
+        // More than one word only with more than 32 analytic objects (FLAT_ANALYTIC_GROUPED):
+        // without, no loop (Mesa 22.3 would run one masked pass of it per object).
+        if FLAT_ANALYTIC_GROUPED {
+            loop {
+                if bits != 0u || aword + 1u >= analytic_words() {
+                    break;
+                }
+                aword += 1u;
+                bits = row_or(entered_analytic4(aword, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
             }
-            aword += 1u;
-            bits = row_or(entered_analytic4(aword, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
         }
         continuing {
             break if bits == 0u || (shadow && !row_any(any(live)));
@@ -229,12 +233,15 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
             }
         }
         meshes &= meshes - 1u;
-        loop {
-            if meshes != 0u || word + 1u >= mesh_words() {
-                break;
+        // More than one word only with more than 32 meshes (FLAT_GROUPED).
+        if FLAT_GROUPED {
+            loop {
+                if meshes != 0u || word + 1u >= mesh_words() {
+                    break;
+                }
+                word += 1u;
+                meshes = row_or(entered_meshes4(word, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
             }
-            word += 1u;
-            meshes = row_or(entered_meshes4(word, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
         }
         continuing {
             break if meshes == 0u || (shadow && !row_any(any(live)));
@@ -260,12 +267,15 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
             alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
         }
         bits &= bits - 1u;
-        loop {
-            if bits != 0u || aword + 1u >= analytic_words() {
-                break;
+        // As in `traverse_flat4`.
+        if FLAT_ANALYTIC_GROUPED {
+            loop {
+                if bits != 0u || aword + 1u >= analytic_words() {
+                    break;
+                }
+                aword += 1u;
+                bits = row_or(entered_analytic(aword, o, inv_d, a.hit.t, alive));
             }
-            aword += 1u;
-            bits = row_or(entered_analytic(aword, o, inv_d, a.hit.t, alive));
         }
         // Shadow rays leave once the row's are all blocked (1.03x to 1.08x, paired).
         continuing {
@@ -292,12 +302,14 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
             alive = alive && !(shadow && a.transmittance == 0.0);
         }
         meshes &= meshes - 1u;
-        loop {
-            if meshes != 0u || word + 1u >= mesh_words() {
-                break;
+        if FLAT_GROUPED {
+            loop {
+                if meshes != 0u || word + 1u >= mesh_words() {
+                    break;
+                }
+                word += 1u;
+                meshes = row_or(entered_meshes(word, o, inv_d, a.hit.t, alive));
             }
-            word += 1u;
-            meshes = row_or(entered_meshes(word, o, inv_d, a.hit.t, alive));
         }
         continuing {
             break if meshes == 0u || (shadow && !row_any(alive));

@@ -38,6 +38,11 @@ pub const FLAT_GROUPS: usize = FLAT_MESH_GROUPS + FLAT_MAX_ANALYTIC / FLAT_GROUP
 /// and example.toml (3 analytic objects, one mesh) 0.88x with groups of both kinds.
 pub const FLAT_GROUPED_MESHES: usize = 32;
 
+// The flat walks find the entries a word of 32 at a time, and advance to a second word
+// only where the table is grouped (shaders/shared/flat.wgsl): so grouped must mean more
+// than one word.
+const _: () = assert!(FLAT_GROUPED_MESHES == u32::BITS as usize);
+
 /// The box of a group of the flat table's entries: the union of `boxes`, unbounded
 /// where one of them is. A ray that enters some entry's box before `t_max` enters it
 /// before `t_max` too, in floating point as well: each slab distance is monotonic in
