@@ -4,9 +4,10 @@
 //!
 //! wgpu hands the driver every function the entry point can reach, dead branches and
 //! all, with the constants as values only; lavapipe inlines every call before it folds
-//! the constants, so it translates and optimises the dead code too (on Mesa 22.3 about
-//! 1 s of every pipeline's creation for the trace stage, which Mesa's shader cache does
-//! not save: it caches the compiled code, keyed by the optimised IR). Cutting the dead
+//! the constants, so it translates and optimises the dead code too (on Mesa 22.3, 0.7 to
+//! 1.0 s of example.toml's pipeline creation against 0.15 to 0.22 s specialised, which
+//! Mesa's shader cache does not save: it caches the compiled code, keyed by the optimised
+//! IR). Cutting the dead
 //! branches here makes that work proportional to what the scene uses
 //! (docs/performance.md, sixteenth stop).
 
