@@ -415,8 +415,10 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
 
 // The row packets, one pixel and its ray tree per invocation (`trace_radiance_row`).
 // Lanes whose pixel lies beyond the trace window stay in the row's walks, dead.
-@compute @workgroup_size(8, 8)
-fn main_rows(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+@compute @workgroup_size(64)
+fn main_rows(inv: RowInvocation) {
+    let wg = inv.wg;
+    let lid = row_enter(inv);
     load_uniforms();
     let id = block_pixel(wg, lid);
     let live = window_pixel(id);
@@ -434,8 +436,10 @@ fn main_rows(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
 // y, so that a row of 8 lanes covers an 8x4 block (four 4x2 quarters) and a workgroup
 // 16x16 pixels (the host dispatches half the width and half the height). Lanes whose
 // pixels lie beyond the trace window trace nothing but stay in the row's walks.
-@compute @workgroup_size(8, 8)
-fn main_quads(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+@compute @workgroup_size(64)
+fn main_quads(inv: RowInvocation) {
+    let wg = inv.wg;
+    let lid = row_enter(inv);
     load_uniforms();
     let id0 = vec2<u32>(
         wg.x * 16u + (lid.y & 1u) * 8u + (lid.x & 3u),

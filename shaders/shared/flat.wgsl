@@ -59,7 +59,7 @@ fn enters_flat(i: u32, lane: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, li
 // The entries [first, first + n) (n at most 32) whose box this lane's ray enters: bit k
 // for entry first + k. Called by all lanes of the row together (`row_flat_box`).
 fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
-    let lane = subgroupExclusiveAdd(1u) & 7u;
+    let lane = row_lane;
     var bits = 0u;
     for (var k = 0u; k < n; k++) {
         bits |= select(0u, 1u << k, enters_flat(first + k, lane, o, inv_d, t_max, live));
@@ -73,7 +73,7 @@ fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, 
 // Mesa 22.3, the box tests of 64 instances that a camera ray missed cost more than its
 // walk of the floor; docs/performance.md). Called by all lanes of the row together.
 fn entered_grouped(first: u32, n: u32, group: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
-    let lane = subgroupExclusiveAdd(1u) & 7u;
+    let lane = row_lane;
     var groups = 0u;
     for (var g = 0u; g * FLAT_GROUP < n; g++) {
         groups |= select(0u, 1u << g, enters_flat(FLAT_OBJECTS + group + g, lane, o, inv_d, t_max, live));
@@ -157,7 +157,7 @@ fn entered_meshes4(word: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: 
 // walks each mesh's packed BVH (in the mesh's space) up to each ray's nearest hit so far.
 // Shadow rays that are blocked ride along dead. Twin: `traverse_flat` in src/cpu/bvh.rs.
 fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
-    let lane = subgroupExclusiveAdd(1u) & 7u;
+    let lane = row_lane;
     var a0 = Trace(no_hit(r.t_max.x), 1.0);
     var a1 = Trace(no_hit(r.t_max.y), 1.0);
     var a2 = Trace(no_hit(r.t_max.z), 1.0);
@@ -252,7 +252,7 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
 
 // `traverse_flat4` with one ray per lane.
 fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bool) -> Trace {
-    let lane = subgroupExclusiveAdd(1u) & 7u;
+    let lane = row_lane;
     var a = Trace(no_hit(t_max), 1.0);
     var alive = live;
     let inv_d = safe_inverse(d);

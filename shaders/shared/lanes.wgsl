@@ -5,6 +5,19 @@
 
 const PACKETS: bool = false;
 
+// What the row packets' entry points take (shared/rows.wgsl's, without the lane: the
+// packets' entry points are compiled out here, and a device without subgroups has no
+// lane index).
+struct RowInvocation {
+    @builtin(workgroup_id) wg: vec3<u32>,
+    @builtin(local_invocation_index) index: u32,
+}
+
+// The invocation's place in an 8x8 workgroup (as shared/rows.wgsl's).
+fn row_enter(inv: RowInvocation) -> vec3<u32> {
+    return vec3<u32>(inv.index & 7u, inv.index >> 3u, 0u);
+}
+
 // Add this lane's shadow rays to the count.
 fn add_shadow_rays(n: u32) {
     atomicAdd(&counters[0], n);

@@ -22,6 +22,29 @@
 
 const PACKETS: bool = true;
 
+// What the row packets' entry points take (`main_rows`, `main_quads` in trace.wgsl,
+// `main_hits`, `main_shade` in shared/wavefront.wgsl): workgroups of 64 invocations in
+// one dimension (WGSL gives a lane its subgroup index only there), each 8 consecutive
+// ones a row. Twin: shared/lanes.wgsl's, without the lane.
+struct RowInvocation {
+    @builtin(workgroup_id) wg: vec3<u32>,
+    @builtin(local_invocation_index) index: u32,
+    @builtin(subgroup_invocation_id) lane: u32,
+}
+
+// This lane's index in its row (0 to 7), from `row_enter`. It was the lane's rank in
+// the row (`subgroupExclusiveAdd(1u)`), which llvmpipe computes as a loop over the lanes
+// at every call: once per walk and light (1.1x to 1.2x frames on Mesa 22.3,
+// docs/performance.md).
+var<private> row_lane: u32;
+
+// Start a row-packet entry point: note the lane, and return the invocation's place in
+// an 8x8 workgroup (x the lane, y the row), as `@builtin(local_invocation_id)` gave it.
+fn row_enter(inv: RowInvocation) -> vec3<u32> {
+    row_lane = inv.lane;
+    return vec3<u32>(inv.index & 7u, inv.index >> 3u, 0u);
+}
+
 // Lanes 0-7's `w`, the same in every lane: eight broadcasts of fixed lanes (register
 // extracts on llvmpipe). How the row hands out what its lanes loaded a word each.
 fn row_eight(w: u32) -> array<vec4<u32>, 2> {
@@ -43,7 +66,7 @@ fn row_record(w0: u32, w1: u32) -> array<vec4<u32>, 4> {
 // per light), the same in every lane, two words a lane (as `row_flat_box` in shared/flat.wgsl). Called by
 // all lanes of the row together.
 fn row_light(i: u32) -> Light {
-    let lane = subgroupExclusiveAdd(1u) & 7u;
+    let lane = row_lane;
     return light_of_words(row_record(light_table[4u * i + (lane >> 2u)][lane & 3u], light_table[4u * i + 2u + (lane >> 2u)][lane & 3u]));
 }
 
@@ -80,7 +103,7 @@ fn add_row_rays(counter: u32, n: u32) {
 
 // Whether this is the row's first lane (the one that speaks for the row).
 fn row_first() -> bool {
-    return subgroupExclusiveAdd(1u) == 0u;
+    return row_lane == 0u;
 }
 
 // Packed node `i`, the same in every lane; `lane` is this lane's index in the row.
@@ -146,8 +169,7 @@ fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 
     var alive1 = r.live.y;
     var alive2 = r.live.z;
     var alive3 = r.live.w;
-    // Every lane of the row is here: its rank is its index.
-    let lane = subgroupExclusiveAdd(1u) & 7u;
+    let lane = row_lane;
     var sp = 0u;
     var current = root;
     loop {
@@ -208,7 +230,7 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
     var t = Trace(no_hit(t_max), 1.0);
     let inv = safe_inverse(d);
     var alive = live;
-    let lane = subgroupExclusiveAdd(1u) & 7u;
+    let lane = row_lane;
     var sp = 0u;
     var current = root;
     loop {

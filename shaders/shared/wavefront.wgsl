@@ -56,8 +56,10 @@ fn wave_hit_of(w: vec4<u32>, prim: u32) -> Hit {
 // The first kernel: each camera ray's nearest hit, walked by the row together as in
 // `main_rows`. A row where some camera ray hit is queued (one atomic per row) and left
 // to `main_shade` whole; the samples of a row whose rays all missed are the background.
-@compute @workgroup_size(8, 8)
-fn main_hits(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+@compute @workgroup_size(64)
+fn main_hits(inv: RowInvocation) {
+    let wg = inv.wg;
+    let lid = row_enter(inv);
     load_uniforms();
     let id = block_pixel(wg, lid);
     let live = window_pixel(id);
@@ -93,8 +95,10 @@ fn main_hits(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id)
 // trees walked as in `main_rows` from the hits `main_hits` found, its samples written
 // in the same order (so the film is the same to the bit). Rows past the queue's end (in
 // the last workgroup) ride along dead.
-@compute @workgroup_size(8, 8)
-fn main_shade(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+@compute @workgroup_size(64)
+fn main_shade(inv: RowInvocation) {
+    let wg = inv.wg;
+    let lid = row_enter(inv);
     load_uniforms();
     let q = wg.x * WAVE_ROWS + lid.y;
     let queued = q < atomicLoad(&wave_count[3]);

@@ -1,6 +1,7 @@
 //! Compute pipelines with explicit bind group layouts, shared by every stage.
 
-/// Workgroup size of every stage in x and y (`@workgroup_size(8, 8)`).
+/// Workgroup size of every stage in x and y (`@workgroup_size(8, 8)`, or 64 in one
+/// dimension where an entry point lays them out as 8x8 itself: the row packets').
 pub const WORKGROUP: u32 = 8;
 
 /// How a binding is used.

@@ -46,6 +46,29 @@ fn only_the_packet_form_needs_subgroups() {
     }
 }
 
+/// The host dispatches one workgroup per `WORKGROUP` x `WORKGROUP` pixels: every entry
+/// point has that many invocations, as an 8x8 block or (the row packets' entry points,
+/// which WGSL gives a lane index only in one dimension) a line that lays them out so.
+#[test]
+fn every_entry_point_covers_the_workgroup_the_host_dispatches() {
+    use strahl::gpu::pipeline::WORKGROUP;
+    let split = strahl::gpu::split::SplitLayout::unsplit();
+    for stage in STAGES {
+        for packets in [false, true] {
+            let module = stage.validate_from(&split, packets, None).unwrap();
+            for e in &module.entry_points {
+                let size = e.workgroup_size;
+                assert!(
+                    size == [WORKGROUP, WORKGROUP, 1] || size == [WORKGROUP * WORKGROUP, 1, 1],
+                    "{} `{}` (packets {packets}): workgroup size {size:?}",
+                    stage.name,
+                    e.name
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn every_stage_has_a_main_entry_point() {
     for stage in STAGES {
