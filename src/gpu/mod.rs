@@ -72,7 +72,24 @@ fn backend_choices() -> Vec<wgpu::Backends> {
 fn instance(backends: wgpu::Backends) -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     desc.backends = backends;
+    desc.flags = instance_flags(desc.flags);
     wgpu::Instance::new(desc)
+}
+
+/// wgpu's instance flags (its defaults and environment, `flags`) without
+/// `VALIDATION_INDIRECT_CALL`, unless `WGPU_VALIDATION_INDIRECT_CALL=1` asks for it. That
+/// check builds pipelines when a device is created and runs one more compute pass before
+/// each indirect dispatch, to clamp counts a shader wrote; the only indirect dispatch here
+/// is the wavefront's shade kernel, whose count `main_hits` bounds by the rows of the
+/// tile and whose rows past the queue's end do nothing (`WaveBuffers`). On lavapipe the
+/// check cost a compile on every cold start (0.03 to 0.1 s; docs/performance.md).
+pub fn instance_flags(flags: wgpu::InstanceFlags) -> wgpu::InstanceFlags {
+    let asked = std::env::var("WGPU_VALIDATION_INDIRECT_CALL").is_ok_and(|v| v.trim() == "1");
+    if asked {
+        flags | wgpu::InstanceFlags::VALIDATION_INDIRECT_CALL
+    } else {
+        flags - wgpu::InstanceFlags::VALIDATION_INDIRECT_CALL
+    }
 }
 
 /// Every adapter found (honouring `WGPU_BACKEND`), with the instance that found it.
@@ -462,6 +479,17 @@ pub fn check_backend_env() -> std::result::Result<(), String> {
 #[cfg(test)]
 mod tests {
     use wgpu::DeviceType::{Cpu, DiscreteGpu, IntegratedGpu};
+
+    #[test]
+    fn instances_check_no_indirect_call_unless_asked() {
+        use wgpu::InstanceFlags as F;
+        if std::env::var_os("WGPU_VALIDATION_INDIRECT_CALL").is_some() {
+            return; // decided by the variable
+        }
+        let flags = super::instance_flags(F::VALIDATION | F::VALIDATION_INDIRECT_CALL);
+        assert_eq!(flags, F::VALIDATION);
+        assert_eq!(super::instance_flags(F::empty()), F::empty());
+    }
 
     #[test]
     fn instance_lists_suit_lavapipe_only() {

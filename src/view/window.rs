@@ -29,6 +29,7 @@ pub fn open(
         el.owned_display_handle(),
     ));
     desc.backends = backends;
+    desc.flags = crate::gpu::instance_flags(desc.flags);
     let instance = wgpu::Instance::new(desc);
     let surface = instance
         .create_surface(window.clone())
