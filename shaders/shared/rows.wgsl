@@ -25,7 +25,7 @@ const PACKETS: bool = true;
 // What the row packets' entry points take (`main_rows`, `main_quads` in trace.wgsl,
 // `main_hits`, `main_shade` in shared/wavefront.wgsl): workgroups of 64 invocations in
 // one dimension (WGSL gives a lane its subgroup index only there), each 8 consecutive
-// ones a row. Twin: shared/lanes.wgsl's, without the lane.
+// ones a row. shared/lanes.wgsl declares it without the lane.
 struct RowInvocation {
     @builtin(workgroup_id) wg: vec3<u32>,
     @builtin(local_invocation_index) index: u32,
