@@ -2,7 +2,16 @@
 
 fn main() -> std::process::ExitCode {
     quiet_headless_vulkan_layers();
-    strahl::cli::main()
+    strahl::cli::main(set_env_before_gpu)
+}
+
+/// Set an environment variable for a driver to read ([`strahl::cli::SetEnv`]).
+fn set_env_before_gpu(key: &str, value: &str) {
+    // SAFETY: `strahl::cli` calls this only on the main thread, before it creates a GPU
+    // instance. Its other threads then (the interrupt handler's, blocked reading its
+    // signal pipe, and rayon's workers, idle once the scene has loaded) never read the
+    // environment, so nothing reads it while it changes.
+    unsafe { std::env::set_var(key, value) };
 }
 
 /// On a headless machine (no `XDG_RUNTIME_DIR`), Mesa's implicit device-select Vulkan

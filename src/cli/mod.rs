@@ -1,5 +1,5 @@
 //! The strahl command line: the clap definitions of every subcommand, and what each
-//! runs. `src/main.rs` calls [`main`]; nothing else here is public but [`Cli`], whose
+//! runs. `src/main.rs` calls [`main`] (with [`SetEnv`]); nothing else here is public but [`Cli`], whose
 //! `clap::CommandFactory` gives the definition to packagers' tools.
 //!
 //! Exit status: 0 on success (and for `--help`, `--version`), 1 for errors, usage errors
@@ -80,8 +80,14 @@ enum Command {
     Man(docs::ManArgs),
 }
 
+/// Sets a variable in this process's environment, for a driver to read when the first
+/// GPU instance lists its devices. The command line calls it only on its main thread and
+/// before it creates any GPU instance (`strahl render`, for [`crate::gpu::quick_compile`]);
+/// the binary supplies it, as setting the environment needs `unsafe` (see `src/main.rs`).
+pub type SetEnv = fn(&str, &str);
+
 /// Run the command line of this process and say how it went.
-pub fn main() -> ExitCode {
+pub fn main(set_env: SetEnv) -> ExitCode {
     env_logger_init();
     if let Err(e) = crate::interrupt::install() {
         eprintln!("warning: interruptions may leave temporary files: {e}");
@@ -91,7 +97,7 @@ pub fn main() -> ExitCode {
         Err(e) => return usage_error(&e),
     };
     let result = match cli.command {
-        Command::Render(args) => render::run(*args),
+        Command::Render(args) => render::run(*args, set_env),
         Command::Merge(args) => merge::run(args),
         Command::Diff(args) => return diff::run(args),
         Command::Bench(args) => bench::run(args),

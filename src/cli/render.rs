@@ -134,8 +134,24 @@ fn load(args: &RenderArgs) -> anyhow::Result<Scene> {
     })
 }
 
+/// Ask llvmpipe for quick compiles ([`crate::gpu::quick_compile`]) where the job may
+/// render on a GPU adapter, is small, has no time limit (which wants the fastest frames)
+/// and the user has not set the variable.
+fn choose_quick_compile(request: &RenderRequest, set_env: super::SetEnv) {
+    use crate::gpu::quick_compile;
+    let w = request.window;
+    let samples = u64::from(w.width) * u64::from(w.height) * u64::from(request.scene.sampling.spp);
+    if request.backend != job::BackendChoice::Cpu
+        && request.time_limit.is_none()
+        && quick_compile::unset()
+        && quick_compile::suits(samples, request.scene.lights.len())
+    {
+        set_env(quick_compile::VARIABLE, quick_compile::NO_OPT);
+    }
+}
+
 /// Run `strahl render`.
-pub(crate) fn run(args: RenderArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: RenderArgs, set_env: super::SetEnv) -> anyhow::Result<()> {
     let format = Format::from_path(&args.output)?;
     let aovs = match &args.aov {
         Some(list) => Aovs::parse(list).map_err(|m| arg_error("--aov", m))?,
@@ -208,6 +224,7 @@ pub(crate) fn run(args: RenderArgs) -> anyhow::Result<()> {
             args.progress
         },
     };
+    choose_quick_compile(&request, set_env);
     let mut summary = job::run(&request)?;
     summary.load_seconds = load_seconds;
     summary.wall_seconds += load_seconds;

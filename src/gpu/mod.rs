@@ -4,6 +4,7 @@
 pub mod disk_cache;
 pub mod geometry;
 pub mod pipeline;
+pub mod quick_compile;
 pub mod reconstruct;
 pub mod renderer;
 pub mod shaders;
@@ -114,6 +115,13 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
     // The driver's version matters: lavapipe's speed changes a lot between Mesa releases.
     if !info.driver_info.is_empty() {
         s += &format!(" [{}]", info.driver_info);
+    }
+    if info.name.starts_with("llvmpipe") && quick_compile::in_effect() {
+        s += &format!(
+            ", unoptimised shaders ({}={})",
+            quick_compile::VARIABLE,
+            quick_compile::NO_OPT
+        );
     }
     s
 }

@@ -29,6 +29,7 @@ mod packets;
 mod pipeline_cache;
 mod production;
 mod quad_triangles;
+mod quick_compile;
 mod robust_cli;
 mod sampling;
 mod scene_features;
