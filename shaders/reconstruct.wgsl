@@ -42,8 +42,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
     }
     let i = id.y * tile.out_size.x + id.x;
-    film[i] = film_added(film[i], sum);
+    film[i] = film_added(film_before(i), sum);
     if AOVS {
-        aov_film[i] = aov_film_added(aov_film[i], sum);
+        aov_film[i] = aov_film_added(aov_film_before(i), sum);
     }
 }

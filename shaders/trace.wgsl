@@ -363,9 +363,9 @@ fn add_to_film(id: vec2<u32>, slot: u32) {
         return;
     }
     let i = id.y * tile.trace_size.x + id.x;
-    film[i] = film_added(film[i], film_sums[slot]);
+    film[i] = film_added(film_before(i), film_sums[slot]);
     if AOVS {
-        aov_film[i] = aov_film_added(aov_film[i], film_sums[slot]);
+        aov_film[i] = aov_film_added(aov_film_before(i), film_sums[slot]);
     }
 }
 

@@ -117,7 +117,7 @@ pub fn tile_batch(out: &Window, trace: &Window, sample_first: u32, sample_count:
         sample_first,
         sample_count,
         zero: 0,
-        pad1: 0,
+        film_fresh: 0,
     }
 }
 

@@ -357,8 +357,9 @@ pub struct Tile {
     /// Always 0: the index through which the stages read both uniform buffers
     /// (`load_uniforms` in `shaders/shared/uniforms.wgsl`).
     pub zero: u32,
-    /// Padding.
-    pub pad1: u32,
+    /// 1 in a tile's first batch: the stages write its film pixels without reading them
+    /// (so the film needs no clearing); 0: they add to what the film holds.
+    pub film_fresh: u32,
 }
 
 /// A traced sample: position in image coordinates (pixels, y down) and radiance.

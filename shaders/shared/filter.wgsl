@@ -73,6 +73,26 @@ fn sample_added(sum: FilmSum, w: f32, c: vec3<f32>, aov: AovSample) -> FilmSum {
     return out;
 }
 
+// Film pixel `i` as it was before this batch: zero in a tile's first batch, which does
+// not read it (`Tile::film_fresh`; llvmpipe loads a storage word lane by lane, and the
+// lanes that the condition masks off skip the load).
+fn film_before(i: u32) -> FilmPixel {
+    var old = FilmPixel(0.0, 0.0, 0.0, 0.0);
+    if tile.film_fresh == 0u {
+        old = film[i];
+    }
+    return old;
+}
+
+// `film_before` for the AOV film.
+fn aov_film_before(i: u32) -> AovPixel {
+    var old = AovPixel(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    if tile.film_fresh == 0u {
+        old = aov_film[i];
+    }
+    return old;
+}
+
 // The film pixel `old` with the colour sums of `sum` added.
 fn film_added(old: FilmPixel, sum: FilmSum) -> FilmPixel {
     return FilmPixel(old.r + sum.color.x, old.g + sum.color.y, old.b + sum.color.z, old.weight + sum.color.w);

@@ -202,7 +202,9 @@ struct Tile {
     sample_count: u32,
     // Always 0 (see shared/uniforms.wgsl).
     zero: u32,
-    pad1: u32,
+    // 1 in a tile's first batch: the film's pixels are written without being read (the
+    // host does not clear the film); 0: the batch adds to them.
+    film_fresh: u32,
 }
 
 // Must be kept in sync with `Sample` in src/types.rs.

@@ -410,15 +410,15 @@ impl TileRenderer for GpuRenderer<'_> {
         let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
         for (i, &(first, count)) in batches.iter().enumerate() {
             assert!(count <= self.max_batch, "batch larger than planned");
-            let tile = tile_batch(out, trace, first, count);
+            // The first batch writes every film pixel of the window without reading it.
+            let tile = Tile {
+                film_fresh: u32::from(i == 0),
+                ..tile_batch(out, trace, first, count)
+            };
             queue.write_buffer(&self.tile, 0, bytemuck::bytes_of(&tile));
             let mut encoder = device.create_command_encoder(&Default::default());
             if i == 0 {
-                encoder.clear_buffer(&self.film, 0, Some(film_bytes));
                 encoder.clear_buffer(&self.counters, 0, None);
-                if self.aovs {
-                    encoder.clear_buffer(&self.aov_film, 0, Some(aov_bytes));
-                }
             }
             self.record_trace(&mut encoder, trace);
             if self.film_in_trace {

@@ -45,7 +45,7 @@ fn pod_structs_match_naga_layouts() {
         fields!(Light: position, kind, color, falloff, direction, cos_inner, cos_outer, pad0, pad1, pad2),
         fields!(TextureInfo: offset, width, height, flags, levels, pad0, pad1, pad2),
         fields!(Params: camera_origin, width, camera_forward, height, camera_right, max_depth, camera_up, light_count, background, unbounded_first, ambient, unbounded_count, tlas_size, spp, sampler_kind, seed, halton_bases, filter_kind, flags, filter_radius, filter_sigma, table_points, table_patterns, strata, packed_root, pixel_spread, flat_analytic, flat_meshes, pad0, pad1),
-        fields!(Tile: trace_origin, trace_size, out_origin, out_size, sample_first, sample_count, zero, pad1),
+        fields!(Tile: trace_origin, trace_size, out_origin, out_size, sample_first, sample_count, zero, film_fresh),
         fields!(Sample: x, y, r, g, b),
         fields!(FilmPixel: r, g, b, weight),
         fields!(AovSample: depth, normal_x, normal_y, normal_z, albedo_r, albedo_g, albedo_b),
