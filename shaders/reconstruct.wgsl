@@ -9,6 +9,32 @@
 // Only with AOVS: the samples' first hits and the pixels' AOV sums.
 @group(0) @binding(4) var<storage, read> aov_samples: array<AovSample>;
 @group(0) @binding(5) var<storage, read_write> aov_film: array<AovPixel>;
+// With SAMPLES_FROM_TEXTURE: `samples` copied into a texture SAMPLE_WORDS_WIDTH texels
+// wide, a word a texel in the buffer's order (src/gpu/sample_words.rs): where lavapipe
+// loads a storage buffer lane by lane, a texel fetch is a gather. A one-texel stand-in
+// elsewhere.
+@group(0) @binding(6) var sample_words: texture_2d<u32>;
+
+// Read the samples from `sample_words` instead of `samples` (set by the host).
+override SAMPLES_FROM_TEXTURE: bool = false;
+
+// Must be kept in sync with `sample_words::WIDTH` in src/gpu/sample_words.rs (checked by
+// a test).
+const SAMPLE_WORDS_WIDTH: u32 = 4096u;
+
+// Word `w` of the samples in `sample_words`.
+fn sample_word(w: u32) -> f32 {
+    return bitcast<f32>(textureLoad(sample_words, vec2<u32>(w % SAMPLE_WORDS_WIDTH, w / SAMPLE_WORDS_WIDTH), 0).x);
+}
+
+// Sample `k` of the batch.
+fn sample_of(k: u32) -> Sample {
+    if SAMPLES_FROM_TEXTURE {
+        let w = k * 5u;
+        return Sample(sample_word(w), sample_word(w + 1u), sample_word(w + 2u), sample_word(w + 3u), sample_word(w + 4u));
+    }
+    return samples[k];
+}
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -31,7 +57,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             let base = (u32(qy) - tile.trace_origin.y) * tile.trace_size.x + (u32(qx) - tile.trace_origin.x);
             for (var s = 0u; s < tile.sample_count; s++) {
                 let k = base * tile.sample_count + s;
-                let smp = samples[k];
+                let smp = sample_of(k);
                 var aov: AovSample;
                 if AOVS {
                     aov = aov_samples[k];

@@ -184,6 +184,15 @@ impl StagePipeline {
         })
     }
 
+    /// The binding number of the stage's variable `name` (0 where it has none, which the
+    /// bind group then rejects).
+    pub fn binding_number(&self, name: &str) -> u32 {
+        self.bindings
+            .iter()
+            .find(|b| b.name == name)
+            .map_or(0, |b| b.number)
+    }
+
     /// A bind group of whole buffers: `named` by their variables' names in the stage,
     /// `numbered` by binding number (the generated geometry arrays of `split.rs`).
     /// Every binding the stage declares must get exactly one buffer.

@@ -5,6 +5,7 @@
 
 use super::GpuContext;
 use super::geometry::{Geometry, Tables, non_empty};
+use super::sample_words::{self, SampleWords};
 use super::wavefront as wave;
 use crate::buffers::SceneBuffers;
 use crate::error::{Error, Result};
@@ -27,6 +28,8 @@ pub struct GpuRenderer<'a> {
     params: wgpu::Buffer,
     tile: wgpu::Buffer,
     samples: wgpu::Buffer,
+    /// The samples as the reconstruction stage reads them on lavapipe (or a stand-in).
+    sample_words: SampleWords,
     film: wgpu::Buffer,
     aov_film: wgpu::Buffer,
     counters: wgpu::Buffer,
@@ -157,7 +160,12 @@ impl<'a> GpuRenderer<'a> {
             // And the wavefront's hits, one per sample.
             sample_bytes = sample_bytes.max(wave::HIT_BYTES);
         }
-        let fit = (max_binding / (trace_pixels * sample_bytes)).max(1) as u32;
+        let mut fit = (max_binding / (trace_pixels * sample_bytes)).max(1) as u32;
+        let words_on = ctx.samples_from_texture(&frame.features);
+        if words_on {
+            let rows = device.limits().max_texture_dimension_2d;
+            fit = fit.min((sample_words::max_slots(rows) / trace_pixels).max(1) as u32);
+        }
         options.batch_spp = options.batch_spp.clamp(1, fit).min(params.spp.max(1));
         // The trace stage writes no samples where it adds them to the film itself.
         let film_in_trace = frame.features.film_in_trace;
@@ -168,7 +176,7 @@ impl<'a> GpuRenderer<'a> {
         };
         let samples = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("samples"),
-            size: sample_slots * size_of::<Sample>() as u64,
+            size: sample_words::buffer_bytes(sample_slots, words_on),
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
@@ -252,9 +260,11 @@ impl<'a> GpuRenderer<'a> {
             None => None,
         };
         let trace_group = trace_group(&pipelines.trace)?;
+        let sample_words = SampleWords::new(device, sample_slots, words_on);
+        let words_binding = pipelines.reconstruct.binding_number(sample_words::NAME);
         let reconstruct_group = pipelines
             .reconstruct
-            .bind_group(
+            .bind_group_with_textures(
                 device,
                 &[
                     ("params_uniform", &params_buffer),
@@ -265,6 +275,7 @@ impl<'a> GpuRenderer<'a> {
                     ("aov_film", &aov_film),
                 ],
                 &[],
+                &[(words_binding, sample_words.view())],
             )
             .map_err(|e| bind_err("reconstruct", e))?;
         if let Some(e) = pollster::block_on(validation.pop()) {
@@ -285,6 +296,7 @@ impl<'a> GpuRenderer<'a> {
             params: params_buffer,
             tile,
             samples,
+            sample_words,
             film,
             aov_film,
             counters,
@@ -424,6 +436,8 @@ impl TileRenderer for GpuRenderer<'_> {
             if self.film_in_trace {
                 debug_assert!(out == trace, "the filter reaches beyond the pixel");
             } else {
+                let slots = trace.pixels() * count as u64;
+                self.sample_words.record_copy(&mut encoder, &self.samples, slots);
                 self.pipelines.reconstruct.dispatch(
                     &mut encoder,
                     &self.reconstruct_group,

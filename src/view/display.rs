@@ -248,20 +248,14 @@ impl Display {
             );
         }
         let (width, height) = self.size();
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("screenshot"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: self.view_format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let texture = ctx
+            .device
+            .create_texture(&crate::gpu::geometry::texture_2d(
+                "screenshot",
+                [width, height],
+                self.view_format,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            ));
         self.draw(
             ctx,
             &texture.create_view(&Default::default()),

@@ -113,6 +113,7 @@ fn wgsl_constants_match_rust() {
     use strahl::film::{FilterKind, SamplerKind};
     let mut rust: Vec<(&str, Value)> = vec![
         ("NO_VERTEX", U32(NO_VERTEX)),
+        ("SAMPLE_WORDS_WIDTH", U32(strahl::gpu::sample_words::WIDTH)),
         ("NO_MATERIAL", U32(NO_MATERIAL)),
         ("NO_TEXTURE", U32(NO_TEXTURE)),
         ("OBJECT_MESH", U32(OBJECT_MESH)),
@@ -198,10 +199,15 @@ fn overrides_are_the_features_constants() {
         let mut names: Vec<String> = Vec::new();
         for (_, o) in module.overrides.iter() {
             let name = o.name.clone().expect("named overrides");
+            // The one override the device chooses, not the scene (src/gpu/mod.rs sets it).
+            let device = (name == strahl::gpu::sample_words::OVERRIDE).then_some(("", 1.0));
             let (_, value) = constants
                 .iter()
                 .find(|(n, _)| *n == name)
+                .copied()
+                .or(device)
                 .unwrap_or_else(|| panic!("override {name} is not in Features::constants()"));
+            let value = &value;
             // Booleans pass as 0 / 1, numbers as themselves: the default's type decides.
             let default = o.init.and_then(|init| literal(&module, init));
             match default {

@@ -172,7 +172,9 @@ fn row_packets_match_the_cpu_twin_and_the_per_lane_walk() {
 /// lane by lane): the same values, so the same images and ray counts, on the row
 /// packets' quads (one mesh), flat rows (example.toml, bump.toml's textures and bump
 /// maps) and ray tree (a mirror floor at depth 3), and on lanes walking the top level
-/// alone.
+/// alone. With them the reconstruction stage reads its samples from a texture too
+/// (`gpu::sample_words`: bump.toml's Gaussian filter, two batches of two samples, tiles
+/// of 16 pixels).
 #[test]
 fn geometry_textures_give_the_same_images() {
     let Some(gpu) = common::gpu() else { return };

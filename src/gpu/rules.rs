@@ -1,0 +1,70 @@
+//! Which forms of the trace suit which device: the rules measured on lavapipe
+//! (docs/performance.md), each with a `STRAHL_*` switch for measuring.
+
+use super::wavefront;
+
+/// Whether a device of `device_type` with this `driver_info` is lavapipe loading a storage
+/// buffer lane by lane, in a loop over the lanes of the row (a CPU device on Mesa 22 and
+/// before; Mesa 25 gathers). A GPU on the same Mesa is not measured, so not counted.
+fn storage_lane_by_lane(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
+    if device_type != wgpu::DeviceType::Cpu {
+        return false;
+    }
+    let version = driver_info.split("Mesa ").nth(1);
+    let major = version.and_then(|v| v.split('.').next()?.parse::<u32>().ok());
+    major.is_some_and(|m| m <= 22)
+}
+
+/// `STRAHL_{name}=0|1` when set, for measuring; else `default`.
+fn switch(name: &str, default: bool) -> bool {
+    match std::env::var(format!("STRAHL_{name}")).as_deref().map(str::trim) {
+        Ok("0") => false,
+        Ok("1") => true,
+        _ => default,
+    }
+}
+
+/// Whether the row packets should walk a flat scene's mesh instances as a list (each
+/// instance entered in turn, in row packets) on a device of `device_type`: on lavapipe
+/// (a CPU adapter), where the list was 1.27x faster than the per-lane top-level walk on
+/// Mesa 22.3 at the fourth stop and, since the row loads of the twelfth, 1.2x to 1.6x
+/// faster on Mesa 25 as well (it was 1.7x slower there before them; docs/performance.md,
+/// thirteenth stop). Not measured on a GPU, whose lanes walk alone as before.
+/// `STRAHL_INSTANCE_LISTS=0|1` decides instead, for measuring.
+pub fn instance_lists_suit(device_type: wgpu::DeviceType) -> bool {
+    switch("INSTANCE_LISTS", device_type == wgpu::DeviceType::Cpu)
+}
+
+/// Whether the trace stage should read the geometry arrays (BVH nodes, triangles, their
+/// shading data and vertices, packed nodes, objects, materials, the texture table and
+/// texels) from textures (`textureLoad`) instead of storage buffers on a device of
+/// `device_type` with this `driver_info`: where lavapipe loads a storage buffer lane by
+/// lane (Mesa 22 and before), a texel fetch is one AVX2 gather per word, and frames were
+/// 1.0x to 1.66x faster (docs/performance.md). `STRAHL_GEOMETRY_TEXTURES=0|1` decides
+/// instead.
+pub fn geometry_textures_suit(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
+    switch("GEOMETRY_TEXTURES", storage_lane_by_lane(device_type, driver_info))
+}
+
+/// Which scenes the row packets should trace in the wavefront form (shared/wavefront.wgsl)
+/// on a device of `device_type`: on lavapipe (a CPU adapter), whose llvmpipe runs every
+/// line of a kernel for every row, those with a heavy shading block, bump maps or a ray
+/// tree over textures (frames 1.05x to 1.37x on Mesa 22.3 and 25; untextured ray trees
+/// 0.84x to 1.0x, colour textures without a ray tree 0.89x to 0.98x: docs/performance.md,
+/// fourteenth stop); elsewhere none (not measured on a GPU). `STRAHL_WAVEFRONT=0|1`
+/// (none, all) decides instead, for measuring.
+pub fn wavefront_suits(device_type: wgpu::DeviceType) -> wavefront::WaveUse {
+    use wavefront::WaveUse;
+    match std::env::var("STRAHL_WAVEFRONT").as_deref().map(str::trim) {
+        Ok("0") => WaveUse::None,
+        Ok("1") => WaveUse::All,
+        _ if device_type == wgpu::DeviceType::Cpu => WaveUse::HeavyShading,
+        _ => WaveUse::None,
+    }
+}
+
+/// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
+/// node's 8 words in lanes 0-7 and reduces over exactly 8 lanes.
+pub fn packets_fit(min: u32, max: u32) -> bool {
+    min == 8 && max == 8
+}
