@@ -10,9 +10,9 @@
 @group(0) @binding(4) var<storage, read> aov_samples: array<AovSample>;
 @group(0) @binding(5) var<storage, read_write> aov_film: array<AovPixel>;
 // With SAMPLES_FROM_TEXTURE: `samples` copied into a texture SAMPLE_WORDS_WIDTH texels
-// wide, a word a texel in the buffer's order (src/gpu/sample_words.rs): where lavapipe
-// loads a storage buffer lane by lane, a texel fetch is a gather. A one-texel stand-in
-// elsewhere.
+// wide, four words a texel in the buffer's order (src/gpu/sample_words.rs): where
+// lavapipe loads a storage buffer lane by lane, a texel fetch is a gather per word, and
+// a sample's five words lie in two texels. A one-texel stand-in elsewhere.
 @group(0) @binding(6) var sample_words: texture_2d<u32>;
 
 // Read the samples from `sample_words` instead of `samples` (set by the host).
@@ -22,16 +22,27 @@ override SAMPLES_FROM_TEXTURE: bool = false;
 // a test).
 const SAMPLE_WORDS_WIDTH: u32 = 4096u;
 
-// Word `w` of the samples in `sample_words`.
-fn sample_word(w: u32) -> f32 {
-    return bitcast<f32>(textureLoad(sample_words, vec2<u32>(w % SAMPLE_WORDS_WIDTH, w / SAMPLE_WORDS_WIDTH), 0).x);
+// Texel `t` of `sample_words`.
+fn sample_texel(t: u32) -> vec4<u32> {
+    return textureLoad(sample_words, vec2<u32>(t % SAMPLE_WORDS_WIDTH, t / SAMPLE_WORDS_WIDTH), 0);
+}
+
+// Word `o + j` (`o` below 4) of the eight words `a`, `b`, as a float.
+fn word_at(a: vec4<u32>, b: vec4<u32>, o: u32, j: u32) -> f32 {
+    let i = o + j;
+    let lo = select(select(select(a.w, a.z, i == 2u), a.y, i == 1u), a.x, i == 0u);
+    let hi = select(select(select(b.w, b.z, i == 6u), b.y, i == 5u), b.x, i == 4u);
+    return bitcast<f32>(select(hi, lo, i < 4u));
 }
 
 // Sample `k` of the batch.
 fn sample_of(k: u32) -> Sample {
     if SAMPLES_FROM_TEXTURE {
         let w = k * 5u;
-        return Sample(sample_word(w), sample_word(w + 1u), sample_word(w + 2u), sample_word(w + 3u), sample_word(w + 4u));
+        let o = w % 4u;
+        let a = sample_texel(w / 4u);
+        let b = sample_texel(w / 4u + 1u);
+        return Sample(word_at(a, b, o, 0u), word_at(a, b, o, 1u), word_at(a, b, o, 2u), word_at(a, b, o, 3u), word_at(a, b, o, 4u));
     }
     return samples[k];
 }

@@ -3,17 +3,21 @@
 //! reconstruction stage's loads of the samples within the filter's reach (36 samples of
 //! five words a pixel for a Gaussian of radius 1 at 4 spp) were most of a frame; a texel
 //! fetch is one AVX2 gather per word. So after the trace stage, the samples buffer is
-//! copied into an `R32Uint` texture [`WIDTH`] texels wide, a word a texel in the
-//! buffer's order, and `shaders/reconstruct.wgsl` reads it with `textureLoad`
-//! (`SAMPLES_FROM_TEXTURE`). Elsewhere a one-texel texture stands in for the binding.
+//! copied into an `Rgba32Uint` texture [`WIDTH`] texels wide, four words a texel in
+//! the buffer's order, and `shaders/reconstruct.wgsl` reads a sample's five words from
+//! the two texels they lie in with `textureLoad` (`SAMPLES_FROM_TEXTURE`). Elsewhere a
+//! one-texel texture stands in for the binding.
 
 use crate::types::Sample;
 
 /// Texels per row.
 pub const WIDTH: u32 = 4096;
 
+/// Words per texel.
+const TEXEL_WORDS: u64 = 4;
+
 /// Bytes per row of the copy (a multiple of wgpu's 256).
-const ROW_BYTES: u64 = WIDTH as u64 * 4;
+const ROW_BYTES: u64 = WIDTH as u64 * TEXEL_WORDS * 4;
 
 /// The reconstruction stage's override that reads the samples from the texture.
 pub const OVERRIDE: &str = "SAMPLES_FROM_TEXTURE";
@@ -24,14 +28,14 @@ pub const NAME: &str = "sample_words";
 /// Words per sample.
 const SAMPLE_WORDS: u64 = (size_of::<Sample>() / 4) as u64;
 
-/// Rows for `slots` samples (at least one).
+/// Rows for `slots` samples and the texel after the last (a sample's second texel).
 fn rows(slots: u64) -> u32 {
-    (slots * SAMPLE_WORDS).div_ceil(WIDTH as u64).max(1) as u32
+    (slots * SAMPLE_WORDS / TEXEL_WORDS + 1).div_ceil(WIDTH as u64) as u32
 }
 
 /// Most samples a texture of at most `max_rows` rows holds.
 pub fn max_slots(max_rows: u32) -> u64 {
-    max_rows as u64 * WIDTH as u64 / SAMPLE_WORDS
+    (max_rows as u64 * WIDTH as u64 - 1) * TEXEL_WORDS / SAMPLE_WORDS
 }
 
 /// Bytes of a samples buffer of `slots` samples that the copy may read whole rows of.
@@ -57,7 +61,7 @@ impl SampleWords {
         let texture = device.create_texture(&super::geometry::texture_2d(
             NAME,
             [width, height],
-            wgpu::TextureFormat::R32Uint,
+            wgpu::TextureFormat::Rgba32Uint,
             wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         ));
         let view = texture.create_view(&Default::default());
@@ -106,16 +110,18 @@ mod tests {
         assert_eq!(SAMPLE_WORDS, 5);
         assert_eq!(rows(0), 1);
         assert_eq!(rows(1), 1);
-        // 4096 words hold 819 samples and a word of the 820th.
-        assert_eq!(rows(819), 1);
-        assert_eq!(rows(820), 2);
-        for slots in [1u64, 819, 820, 307_200 * 4] {
+        // 4096 texels hold 16,384 words: 3,276 samples and 4 words of the 3,277th; the
+        // last sample's second texel must be in the texture too.
+        assert_eq!(rows(3276), 1);
+        assert_eq!(rows(3277), 2);
+        for slots in [1u64, 3276, 3277, 307_200 * 4] {
             let bytes = buffer_bytes(slots, true);
             assert!(bytes >= slots * 20);
             assert!(bytes >= rows(slots) as u64 * ROW_BYTES);
             assert_eq!(buffer_bytes(slots, false), slots * 20);
         }
-        assert_eq!(max_slots(2), 1638);
+        assert_eq!(max_slots(1), 3276);
+        assert_eq!(rows(max_slots(1)), 1);
         assert!(rows(max_slots(16384)) <= 16384);
     }
 }
