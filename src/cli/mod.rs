@@ -82,7 +82,7 @@ enum Command {
 
 /// Sets a variable in this process's environment, for a driver to read when the first
 /// GPU instance lists its devices. The command line calls it only on its main thread and
-/// before it creates any GPU instance (`strahl render`, for [`crate::gpu::quick_compile`]);
+/// before it creates any GPU instance (`strahl render`, for `gpu::quick_compile`);
 /// the binary supplies it, as setting the environment needs `unsafe` (see `src/main.rs`).
 pub type SetEnv = fn(&str, &str);
 
