@@ -1,6 +1,6 @@
 //! The strahl command line: the clap definitions of every subcommand, and what each
-//! runs. `src/main.rs` calls [`main`] (with [`SetEnv`]); nothing else here is public but [`Cli`], whose
-//! `clap::CommandFactory` gives the definition to packagers' tools.
+//! runs. `src/main.rs` calls [`main`] with a [`SetEnv`]; nothing else here is public but
+//! [`Cli`], whose `clap::CommandFactory` gives the definition to packagers' tools.
 //!
 //! Exit status: 0 on success (and for `--help`, `--version`), 1 for errors, usage errors
 //! included, except where a subcommand gives 1 another meaning: `strahl diff` exits 1
