@@ -11,9 +11,9 @@
 @group(0) @binding(5) var<storage, read_write> aov_film: array<AovPixel>;
 // With SAMPLES_FROM_TEXTURE: `samples` copied into a texture SAMPLE_WORDS_WIDTH texels
 // wide, four words a texel in the buffer's order (src/gpu/sample_words.rs): where
-// lavapipe loads a storage buffer lane by lane, a texel fetch is a gather per word, and
-// a sample's five words lie in two texels. A one-texel stand-in elsewhere.
-@group(0) @binding(6) var sample_words: texture_2d<u32>;
+// lavapipe loads a storage buffer lane by lane, a storage texture's load is a gather per
+// word, and a sample's five words lie in two texels. A one-texel stand-in elsewhere.
+@group(0) @binding(6) var sample_words: texture_storage_2d<rgba32uint, read>;
 
 // Read the samples from `sample_words` instead of `samples` (set by the host).
 override SAMPLES_FROM_TEXTURE: bool = false;
@@ -24,7 +24,7 @@ const SAMPLE_WORDS_WIDTH: u32 = 4096u;
 
 // Texel `t` of `sample_words`.
 fn sample_texel(t: u32) -> vec4<u32> {
-    return textureLoad(sample_words, vec2<u32>(t % SAMPLE_WORDS_WIDTH, t / SAMPLE_WORDS_WIDTH), 0);
+    return textureLoad(sample_words, vec2<u32>(t % SAMPLE_WORDS_WIDTH, t / SAMPLE_WORDS_WIDTH));
 }
 
 // Word `o + j` (`o` below 4) of the eight words `a`, `b`, as a float.

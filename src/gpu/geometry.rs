@@ -1,6 +1,6 @@
 //! The trace stage's geometry arrays on the device, laid out as `split.rs` says: each
-//! array's storage chunks and the row packets' `array<u32>` views of them, or, where
-//! lavapipe loads storage buffers lane by lane, the textures that take their place; and
+//! array's storage chunks and the row packets' `array<u32>` views of them, or on lavapipe
+//! the read-only storage textures that take their place; and
 //! its uniform tables (lights, the flat scene's objects and boxes).
 
 use super::GpuContext;
@@ -57,17 +57,15 @@ impl Geometry {
                 out.buffers.push((binding, storage(array.name, data)?));
             }
             if split.textures[k] {
-                let element = match SplitLayout::element_texel(k) {
-                    4 => (4, wgpu::TextureFormat::R32Uint),
-                    _ => (16, wgpu::TextureFormat::Rgba32Uint),
-                };
-                let elements = texture(ctx, array.name, bytes, element.0, element.1);
+                let texel = SplitLayout::element_texel(k) as usize;
+                let format = SplitLayout::element_format(k).1;
+                let elements = texture(ctx, array.name, bytes, texel, format);
                 out.textures.push((
                     split::ELEMENT_TEXTURE_BINDINGS + k as u32,
                     elements.create_view(&Default::default()),
                 ));
                 if packets && !array.word.0.is_empty() {
-                    let words = texture(ctx, array.word.1, bytes, 4, wgpu::TextureFormat::R32Uint);
+                    let words = texture(ctx, array.word.1, bytes, 4, split::WORD_TEXEL.1);
                     out.textures.push((
                         split::TEXTURE_BINDINGS + k as u32,
                         words.create_view(&Default::default()),
@@ -183,7 +181,7 @@ fn texture(
     data.resize(width as usize * height as usize * texel, 0);
     ctx.device.create_texture_with_data(
         &ctx.queue,
-        &texture_2d(label, [width, height], format, wgpu::TextureUsages::TEXTURE_BINDING),
+        &texture_2d(label, [width, height], format, wgpu::TextureUsages::STORAGE_BINDING),
         wgpu::util::TextureDataOrder::LayerMajor,
         &data,
     )

@@ -15,7 +15,7 @@ pub mod split;
 pub mod trace;
 pub mod wavefront;
 
-pub use rules::{geometry_textures_suit, instance_lists_suit, packets_fit, wavefront_suits};
+pub use rules::{geometry_textures_suit, instance_lists_suit, packets_fit, reads_storage_textures, wavefront_suits};
 
 use crate::error::{Error, Result};
 pub use renderer::GpuRenderer;
@@ -206,7 +206,8 @@ impl GpuContext {
         }))
         .map_err(|e| Error::Gpu(format!("{}: cannot open the device: {e}", info.name)))?;
         let instance_lists = instance_lists_suit(info.device_type);
-        let geometry_textures = geometry_textures_suit(info.device_type, &info.driver_info);
+        let geometry_textures =
+            geometry_textures_suit(info.device_type) && reads_storage_textures(&adapter);
         let wavefront = wavefront_suits(info.device_type);
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
@@ -491,14 +492,12 @@ mod tests {
     }
 
     #[test]
-    fn geometry_textures_suit_lavapipe_on_mesa_22_and_before_only() {
+    fn geometry_textures_suit_lavapipe_only() {
         if std::env::var_os("STRAHL_GEOMETRY_TEXTURES").is_some() {
-            return; // decided by the variable, not the driver
+            return; // decided by the variable, not the device
         }
         use super::geometry_textures_suit as suit;
-        assert!(suit(Cpu, "Mesa 22.3.6 (LLVM 15.0.6)"));
-        assert!(!suit(Cpu, "Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.7)"));
-        assert!(!suit(IntegratedGpu, "Mesa 22.3.6"));
-        assert!(!suit(DiscreteGpu, "560.35.03"));
+        assert!(suit(Cpu));
+        assert!(!suit(IntegratedGpu) && !suit(DiscreteGpu));
     }
 }

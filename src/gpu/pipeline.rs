@@ -13,8 +13,8 @@ pub enum Kind {
     Read,
     /// A read-write storage buffer.
     ReadWrite,
-    /// A 2D texture of unsigned integers, read with `textureLoad`.
-    UintTexture,
+    /// A read-only 2D storage texture of this format, read with `textureLoad`.
+    ReadTexture(wgpu::TextureFormat),
 }
 
 /// A binding of bind group 0 as a stage's WGSL declares it.
@@ -44,20 +44,17 @@ pub fn bindings_of(module: &naga::Module) -> Vec<Binding> {
                     Kind::ReadWrite
                 }
                 naga::AddressSpace::Storage { .. } => Kind::Read,
-                naga::AddressSpace::Handle
-                    if matches!(
-                        module.types[var.ty].inner,
-                        naga::TypeInner::Image {
-                            class: naga::ImageClass::Sampled {
-                                kind: naga::ScalarKind::Uint,
-                                ..
-                            },
-                            ..
-                        }
-                    ) =>
-                {
-                    Kind::UintTexture
-                }
+                naga::AddressSpace::Handle => match module.types[var.ty].inner {
+                    naga::TypeInner::Image {
+                        class: naga::ImageClass::Storage { format, access },
+                        ..
+                    } if !access.contains(naga::StorageAccess::STORE) => Kind::ReadTexture(match format {
+                        naga::StorageFormat::R32Uint => wgpu::TextureFormat::R32Uint,
+                        naga::StorageFormat::Rgba32Uint => wgpu::TextureFormat::Rgba32Uint,
+                        _ => return None,
+                    }),
+                    _ => return None,
+                },
                 _ => return None,
             };
             Some(Binding {
@@ -79,10 +76,10 @@ pub fn layout_entries(bindings: &[Binding]) -> Vec<wgpu::BindGroupLayoutEntry> {
             binding: number,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: match kind {
-                Kind::UintTexture => wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Uint,
+                Kind::ReadTexture(format) => wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::ReadOnly,
+                    format,
                     view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
                 },
                 _ => wgpu::BindingType::Buffer {
                     ty: match kind {

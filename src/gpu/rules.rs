@@ -3,18 +3,6 @@
 
 use super::wavefront;
 
-/// Whether a device of `device_type` with this `driver_info` is lavapipe loading a storage
-/// buffer lane by lane, in a loop over the lanes of the row (a CPU device on Mesa 22 and
-/// before; Mesa 25 gathers). A GPU on the same Mesa is not measured, so not counted.
-fn storage_lane_by_lane(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
-    if device_type != wgpu::DeviceType::Cpu {
-        return false;
-    }
-    let version = driver_info.split("Mesa ").nth(1);
-    let major = version.and_then(|v| v.split('.').next()?.parse::<u32>().ok());
-    major.is_some_and(|m| m <= 22)
-}
-
 /// `STRAHL_{name}=0|1` when set, for measuring; else `default`.
 fn switch(name: &str, default: bool) -> bool {
     match std::env::var(format!("STRAHL_{name}")).as_deref().map(str::trim) {
@@ -37,13 +25,28 @@ pub fn instance_lists_suit(device_type: wgpu::DeviceType) -> bool {
 
 /// Whether the trace stage should read the geometry arrays (BVH nodes, triangles, their
 /// shading data and vertices, packed nodes, objects, materials, the texture table and
-/// texels) from textures (`textureLoad`) instead of storage buffers on a device of
-/// `device_type` with this `driver_info`: where lavapipe loads a storage buffer lane by
-/// lane (Mesa 22 and before), a texel fetch is one AVX2 gather per word, and frames were
-/// 1.0x to 1.66x faster (docs/performance.md). `STRAHL_GEOMETRY_TEXTURES=0|1` decides
-/// instead.
-pub fn geometry_textures_suit(device_type: wgpu::DeviceType, driver_info: &str) -> bool {
-    switch("GEOMETRY_TEXTURES", storage_lane_by_lane(device_type, driver_info))
+/// texels) from read-only storage textures (`textureLoad`) instead of storage buffers on
+/// a device of `device_type`: on lavapipe (a CPU adapter), whose image load is one AVX2
+/// gather per word where Mesa 22.3 loads a storage buffer lane by lane and Mesa 25 adds
+/// bounds and robustness checks to each gather: frames 1.04x to 1.5x faster on Mesa 22.3
+/// and 1.02x to 1.29x on Mesa 25 (docs/performance.md, nineteenth stop). Not measured on a
+/// GPU. `STRAHL_GEOMETRY_TEXTURES=0|1` decides instead.
+pub fn geometry_textures_suit(device_type: wgpu::DeviceType) -> bool {
+    switch("GEOMETRY_TEXTURES", device_type == wgpu::DeviceType::Cpu)
+}
+
+/// Whether `adapter` reads the geometry textures' formats (`R32Uint`, `Rgba32Uint`) as
+/// read-only storage textures, the form the geometry textures take: lavapipe's texel
+/// fetch from a sampled texture works out a mip level lane by lane (a call of about 75
+/// instructions a word on Mesa 22.3), its storage image load does not (frames 1.04x to
+/// 1.5x faster than sampled textures on Mesa 22.3; on Mesa 25 sampled textures were
+/// slower than its storage buffers, storage textures faster: docs/performance.md,
+/// nineteenth stop).
+pub fn reads_storage_textures(adapter: &wgpu::Adapter) -> bool {
+    [wgpu::TextureFormat::R32Uint, wgpu::TextureFormat::Rgba32Uint].iter().all(|&f| {
+        let flags = adapter.get_texture_format_features(f).flags;
+        flags.contains(wgpu::TextureFormatFeatureFlags::STORAGE_READ_ONLY)
+    })
 }
 
 /// Which scenes the row packets should trace in the wavefront form (shared/wavefront.wgsl)

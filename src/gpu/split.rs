@@ -117,6 +117,9 @@ pub const ARRAYS: [SplitArray; ARRAY_COUNT] = [
 /// How many splittable arrays there are.
 pub const ARRAY_COUNT: usize = 9;
 
+/// The format of the textures of words (a word a texel), as WGSL and wgpu name it.
+pub const WORD_TEXEL: (&str, wgpu::TextureFormat) = ("r32uint", wgpu::TextureFormat::R32Uint);
+
 /// The binding of array `k`'s word texture is this plus `k`.
 pub const TEXTURE_BINDINGS: u32 = 200;
 
@@ -189,6 +192,15 @@ impl SplitLayout {
     /// texels, or `R32Uint` for an array of words.
     pub fn element_texel(k: usize) -> u64 {
         ARRAYS[k].stride.min(16)
+    }
+
+    /// The format of the texture array `k`'s elements are read from, as WGSL and wgpu
+    /// name it ([`Self::element_texel`] bytes a texel).
+    pub fn element_format(k: usize) -> (&'static str, wgpu::TextureFormat) {
+        match Self::element_texel(k) {
+            4 => WORD_TEXEL,
+            _ => ("rgba32uint", wgpu::TextureFormat::Rgba32Uint),
+        }
     }
 
     /// Rows of a texture [`WORD_TEXTURE_WIDTH`] wide of `texel` bytes per texel for
@@ -302,11 +314,12 @@ impl SplitLayout {
             if words && self.textures[k] && !word_loader.is_empty() {
                 let _ = writeln!(
                     s,
-                    "@group(0) @binding({}) var {view}_texture: texture_2d<u32>;\n\
+                    "@group(0) @binding({}) var {view}_texture: texture_storage_2d<{}, read>;\n\
                      fn {word_loader}(i: u32, k: u32) -> u32 {{\n    \
                      let w = i * {}u + k;\n    \
-                     return textureLoad({view}_texture, vec2<u32>(w & {}u, w >> {}u), 0).x;\n}}",
+                     return textureLoad({view}_texture, vec2<u32>(w & {}u, w >> {}u)).x;\n}}",
                     TEXTURE_BINDINGS + k as u32,
+                    WORD_TEXEL.0,
                     a.stride / 4,
                     WORD_TEXTURE_WIDTH - 1,
                     WORD_TEXTURE_WIDTH.trailing_zeros()
@@ -340,16 +353,17 @@ impl SplitLayout {
         let name = a.name;
         let texels = a.stride / Self::element_texel(k);
         let mut f = format!(
-            "@group(0) @binding({}) var {name}_texels: texture_2d<u32>;\n\
+            "@group(0) @binding({}) var {name}_texels: texture_storage_2d<{}, read>;\n\
              fn {}(i: u32) -> {} {{\n    let t = i * {texels}u;\n",
             ELEMENT_TEXTURE_BINDINGS + k as u32,
+            Self::element_format(k).0,
             a.loader,
             a.ty,
         );
         for c in 0..texels {
             let _ = writeln!(
                 f,
-                "    let t{c} = textureLoad({name}_texels, vec2<u32>((t + {c}u) & {}u, (t + {c}u) >> {}u), 0);",
+                "    let t{c} = textureLoad({name}_texels, vec2<u32>((t + {c}u) & {}u, (t + {c}u) >> {}u));",
                 WORD_TEXTURE_WIDTH - 1,
                 WORD_TEXTURE_WIDTH.trailing_zeros()
             );
@@ -452,10 +466,10 @@ mod tests {
         assert_eq!(l.textures, [true; ARRAY_COUNT]);
         assert!(l.all_bindings(true).is_empty(), "no storage bindings");
         let w = l.wgsl(true);
-        assert!(w.contains("@binding(201) var triangle_words_texture: texture_2d<u32>;"));
-        assert!(w.contains("@binding(204) var packed_node_words_texture: texture_2d<u32>;"));
+        assert!(w.contains("@binding(201) var triangle_words_texture: texture_storage_2d<r32uint, read>;"));
+        assert!(w.contains("@binding(204) var packed_node_words_texture: texture_storage_2d<r32uint, read>;"));
         assert!(w.contains("let w = i * 12u + k;") && w.contains("w & 4095u, w >> 12u"));
-        assert!(w.contains("@binding(211) var triangles_texels: texture_2d<u32>;"));
+        assert!(w.contains("@binding(211) var triangles_texels: texture_storage_2d<rgba32uint, read>;"));
         assert!(w.contains("let t2 = textureLoad(triangles_texels"));
         assert!(!w.contains("var<storage"));
         assert!(!l.wgsl(false).contains("triangle_words"));
