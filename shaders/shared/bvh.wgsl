@@ -117,22 +117,40 @@ struct ChildEntry {
     hit: vec2<bool>,
 }
 
+// The boxes of a packed node's two children, unpacked: x for the left child, y for the
+// right one.
+struct ChildBoxes {
+    lo_x: vec2<f32>,
+    lo_y: vec2<f32>,
+    lo_z: vec2<f32>,
+    hi_x: vec2<f32>,
+    hi_y: vec2<f32>,
+    hi_z: vec2<f32>,
+}
+
 fn enter_children(n: PackedNode, origin: vec3<f32>, inv_d: vec3<f32>, t_max: f32) -> ChildEntry {
-    let lo_x = unpack2x16float(n.bounds_a.x);
-    let lo_y = unpack2x16float(n.bounds_a.y);
-    let lo_z = unpack2x16float(n.bounds_a.z);
-    let hi_x = unpack2x16float(n.bounds_a.w);
-    let hi_y = unpack2x16float(n.bounds_b_children.x);
-    let hi_z = unpack2x16float(n.bounds_b_children.y);
-    let tx0 = (lo_x - origin.x) * inv_d.x;
-    let tx1 = (hi_x - origin.x) * inv_d.x;
-    let ty0 = (lo_y - origin.y) * inv_d.y;
-    let ty1 = (hi_y - origin.y) * inv_d.y;
-    let tz0 = (lo_z - origin.z) * inv_d.z;
-    let tz1 = (hi_z - origin.z) * inv_d.z;
-    let near = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec2<f32>(0.0)));
-    let far = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec2<f32>(t_max)));
-    return ChildEntry(near, (near <= far) & (n.bounds_b_children.zw != vec2<u32>(PACKED_NONE)));
+    let b = ChildBoxes(
+        unpack2x16float(n.bounds_a.x),
+        unpack2x16float(n.bounds_a.y),
+        unpack2x16float(n.bounds_a.z),
+        unpack2x16float(n.bounds_a.w),
+        unpack2x16float(n.bounds_b_children.x),
+        unpack2x16float(n.bounds_b_children.y),
+    );
+    return enter_boxes(b, n.bounds_b_children.zw, origin, inv_d, t_max);
+}
+
+// `enter_children` for the unpacked boxes `b` of children `children`.
+fn enter_boxes(b: ChildBoxes, children: vec2<u32>, origin: vec3<f32>, inv_d: vec3<f32>, t_max: f32) -> ChildEntry {
+    let tx0 = (b.lo_x - origin.x) * inv_d.x;
+    let tx1 = (b.hi_x - origin.x) * inv_d.x;
+    let ty0 = (b.lo_y - origin.y) * inv_d.y;
+    let ty1 = (b.hi_y - origin.y) * inv_d.y;
+    let tz0 = (b.lo_z - origin.z) * inv_d.z;
+    let tz1 = (b.hi_z - origin.z) * inv_d.z;
+    let near = max2_of(max2_of(min2_of(tx0, tx1), min2_of(ty0, ty1)), max2_of(min2_of(tz0, tz1), vec2<f32>(0.0)));
+    let far = min2_of(min2_of(max2_of(tx0, tx1), max2_of(ty0, ty1)), min2_of(max2_of(tz0, tz1), vec2<f32>(t_max)));
+    return ChildEntry(near, (near <= far) & (children != vec2<u32>(PACKED_NONE)));
 }
 
 // One step down a packed node whose children the ray (or the row of rays) enters as

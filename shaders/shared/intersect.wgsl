@@ -36,14 +36,43 @@ fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
 // past a box that holds its hit, flat boxes (a planar mesh) included.
 const BOX_EXIT_SCALE: f32 = 1.0000005;
 
+// `min` and `max` as a compare and a select, for the slab tests: with no NaN in reach
+// (the slab distances of finite boxes and a safe inverse) the same values, and one x86
+// `minps` or `maxps` each where WGSL's `min` and `max` add a NaN test and a blend
+// (docs/performance.md, nineteenth stop). Twins: glam's `min` and `max`, the same
+// without NaNs.
+fn min2_of(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    return select(b, a, a < b);
+}
+
+fn max2_of(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    return select(b, a, a > b);
+}
+
+fn min3_of(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
+    return select(b, a, a < b);
+}
+
+fn max3_of(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
+    return select(b, a, a > b);
+}
+
+fn min1_of(a: f32, b: f32) -> f32 {
+    return select(b, a, a < b);
+}
+
+fn max1_of(a: f32, b: f32) -> f32 {
+    return select(b, a, a > b);
+}
+
 // Where the ray enters the box within [0, t_max], or T_INF when it misses.
 fn box_entry(aabb_min: vec3<f32>, aabb_max: vec3<f32>, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32) -> f32 {
     let t0 = (aabb_min - o) * inv_d;
     let t1 = (aabb_max - o) * inv_d;
-    let near = min(t0, t1);
-    let far = max(t0, t1);
-    let t_enter = max(max(near.x, near.y), max(near.z, 0.0));
-    let t_exit = min(min(min(far.x, far.y), far.z) * BOX_EXIT_SCALE, t_max);
+    let near = min3_of(t0, t1);
+    let far = max3_of(t0, t1);
+    let t_enter = max1_of(max1_of(near.x, near.y), max1_of(near.z, 0.0));
+    let t_exit = min1_of(min1_of(min1_of(far.x, far.y), far.z) * BOX_EXIT_SCALE, t_max);
     return select(T_INF, t_enter, t_enter <= t_exit);
 }
 

@@ -70,16 +70,19 @@ fn row_light(i: u32) -> Light {
     return light_of_words(row_record(light_table[4u * i + (lane >> 2u)][lane & 3u], light_table[4u * i + 2u + (lane >> 2u)][lane & 3u]));
 }
 
-// Or and sum over the row's 8 lanes, from broadcasts of fixed lanes (register extracts
-// on llvmpipe, where subgroupOr and subgroupAdd are loops over the lanes: 5% slower).
+// Or and sum over the row's 8 lanes, in three butterfly steps of shuffles by a constant
+// xor (a `vpermd` each on llvmpipe, where subgroupOr and subgroupAdd are loops over the
+// lanes and eight broadcasts of fixed lanes took two instructions each).
 fn row_or(x: u32) -> u32 {
-    return subgroupBroadcast(x, 0u) | subgroupBroadcast(x, 1u) | subgroupBroadcast(x, 2u) | subgroupBroadcast(x, 3u)
-        | subgroupBroadcast(x, 4u) | subgroupBroadcast(x, 5u) | subgroupBroadcast(x, 6u) | subgroupBroadcast(x, 7u);
+    let a = x | subgroupShuffleXor(x, 1u);
+    let b = a | subgroupShuffleXor(a, 2u);
+    return b | subgroupShuffleXor(b, 4u);
 }
 
 fn row_sum(x: i32) -> i32 {
-    return subgroupBroadcast(x, 0u) + subgroupBroadcast(x, 1u) + subgroupBroadcast(x, 2u) + subgroupBroadcast(x, 3u)
-        + subgroupBroadcast(x, 4u) + subgroupBroadcast(x, 5u) + subgroupBroadcast(x, 6u) + subgroupBroadcast(x, 7u);
+    let a = x + subgroupShuffleXor(x, 1u);
+    let b = a + subgroupShuffleXor(a, 2u);
+    return b + subgroupShuffleXor(b, 4u);
 }
 
 // Add the row's shadow rays to the count with one atomic (llvmpipe runs an atomic
@@ -106,10 +109,26 @@ fn row_first() -> bool {
     return row_lane == 0u;
 }
 
-// Packed node `i`, the same in every lane; `lane` is this lane's index in the row.
-fn row_node(i: u32, lane: u32) -> PackedNode {
-    let r = row_eight(packed_node_word(i, lane));
-    return PackedNode(r[0], r[1]);
+// Packed node `i`, the same in every lane, its boxes unpacked; `lane` is this lane's
+// index in the row. Lane k loads word k and unpacks its two halves, and broadcasts hand
+// out the floats: one conversion where unpacking in every lane took six.
+struct RowNode {
+    boxes: ChildBoxes,
+    children: vec2<u32>,
+}
+
+fn row_node(i: u32, lane: u32) -> RowNode {
+    let w = packed_node_word(i, lane);
+    let f = unpack2x16float(w);
+    let boxes = ChildBoxes(
+        vec2<f32>(subgroupBroadcast(f.x, 0u), subgroupBroadcast(f.y, 0u)),
+        vec2<f32>(subgroupBroadcast(f.x, 1u), subgroupBroadcast(f.y, 1u)),
+        vec2<f32>(subgroupBroadcast(f.x, 2u), subgroupBroadcast(f.y, 2u)),
+        vec2<f32>(subgroupBroadcast(f.x, 3u), subgroupBroadcast(f.y, 3u)),
+        vec2<f32>(subgroupBroadcast(f.x, 4u), subgroupBroadcast(f.y, 4u)),
+        vec2<f32>(subgroupBroadcast(f.x, 5u), subgroupBroadcast(f.y, 5u)),
+    );
+    return RowNode(boxes, vec2<u32>(subgroupBroadcast(w, 6u), subgroupBroadcast(w, 7u)));
 }
 
 // Triangle `i`, the same in every lane: lanes 0-7 load v0, v1 and the x and y of v2
@@ -128,10 +147,70 @@ fn row_triangle(i: u32, lane: u32) -> Triangle {
     );
 }
 
+// The row's stack of postponed nodes, the same in every lane: entry e in lane e % 8 of
+// word e / 8, so that a push is a select per word and a pop one shuffle, where an array
+// indexed by the stack pointer (which llvmpipe cannot tell is the row's) was a store and
+// a load lane by lane, both run at every step (Mesa 22.3 runs every branch). 64 entries,
+// as `stack`.
+struct RowStack {
+    w0: u32,
+    w1: u32,
+    w2: u32,
+    w3: u32,
+    w4: u32,
+    w5: u32,
+    w6: u32,
+    w7: u32,
+}
+
+// Put `v` at entry `sp` of the row's stack. Called by all lanes of the row together.
+fn row_push(st: ptr<function, RowStack>, sp: u32, v: u32) {
+    let e = sp - row_lane;
+    (*st).w0 = select((*st).w0, v, e == 0u);
+    (*st).w1 = select((*st).w1, v, e == 8u);
+    (*st).w2 = select((*st).w2, v, e == 16u);
+    (*st).w3 = select((*st).w3, v, e == 24u);
+    (*st).w4 = select((*st).w4, v, e == 32u);
+    (*st).w5 = select((*st).w5, v, e == 40u);
+    (*st).w6 = select((*st).w6, v, e == 48u);
+    (*st).w7 = select((*st).w7, v, e == 56u);
+}
+
+// Entry `sp` of the row's stack, in every lane. Called by all lanes of the row together.
+fn row_pop(st: ptr<function, RowStack>, sp: u32) -> u32 {
+    let j = sp >> 3u;
+    var w = (*st).w0;
+    w = select(w, (*st).w1, j == 1u);
+    w = select(w, (*st).w2, j == 2u);
+    w = select(w, (*st).w3, j == 3u);
+    w = select(w, (*st).w4, j == 4u);
+    w = select(w, (*st).w5, j == 5u);
+    w = select(w, (*st).w6, j == 6u);
+    w = select(w, (*st).w7, j == 7u);
+    return subgroupShuffle(w, sp & 7u);
+}
+
+// `descend` (shared/bvh.wgsl) with the row's stack.
+fn row_descend(children: vec2<u32>, entered: u32, left_first: bool, st: ptr<function, RowStack>, sp: ptr<function, u32>) -> u32 {
+    if entered == 3u {
+        row_push(st, *sp, select(children.x, children.y, left_first));
+        *sp += 1u;
+        return select(children.y, children.x, left_first);
+    }
+    if entered != 0u {
+        return select(children.y, children.x, entered == 1u);
+    }
+    if *sp == 0u {
+        return PACKED_NONE;
+    }
+    *sp -= 1u;
+    return row_pop(st, *sp);
+}
+
 // One ray's part of a node step: the children it enters (bit 0 left, bit 1 right) and
 // its vote for the order (+1 left first, -1 right first, 0 unless it enters both).
-fn ray_children(n: PackedNode, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, alive: bool, shadow: bool) -> vec2<i32> {
-    let e = enter_children(n, o, inv_d, t_max);
+fn ray_children(n: RowNode, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, alive: bool, shadow: bool) -> vec2<i32> {
+    let e = enter_boxes(n.boxes, n.children, o, inv_d, t_max);
     let hit = e.hit & vec2<bool>(alive);
     let vote = select(0i, select(-1i, 1i, enter_left_first(e.near.x, e.near.y, shadow)), hit.x && hit.y);
     return vec2<i32>(select(0i, 1i, hit.x) | select(0i, 2i, hit.y), vote);
@@ -171,6 +250,7 @@ fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 
     var alive3 = r.live.w;
     let lane = row_lane;
     var sp = 0u;
+    var st: RowStack;
     var current = root;
     loop {
         loop {
@@ -186,7 +266,7 @@ fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 
             // the whole row, so the vote below runs on every lane or none).
             let entered = row_or(u32(c0.x | c1.x | c2.x | c3.x));
             let left_first = entered == 3u && row_sum(c0.y + c1.y + c2.y + c3.y) >= 0i;
-            current = descend(n.bounds_b_children.zw, entered, left_first, &sp);
+            current = row_descend(n.children, entered, left_first, &st, &sp);
         }
         if current == PACKED_NONE {
             break;
@@ -206,7 +286,7 @@ fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 
             break;
         }
         sp -= 1u;
-        current = stack[sp];
+        current = row_pop(&st, sp);
     }
     return Trace4(t0, t1, t2, t3);
 }
@@ -232,6 +312,7 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
     var alive = live;
     let lane = row_lane;
     var sp = 0u;
+    var st: RowStack;
     var current = root;
     loop {
         loop {
@@ -242,7 +323,7 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
             let c = ray_children(n, o, inv, t.hit.t, alive, shadow);
             let entered = row_or(u32(c.x));
             let left_first = entered == 3u && row_sum(c.y) >= 0i;
-            current = descend(n.bounds_b_children.zw, entered, left_first, &sp);
+            current = row_descend(n.children, entered, left_first, &st, &sp);
         }
         if current == PACKED_NONE {
             break;
@@ -258,7 +339,7 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
             break;
         }
         sp -= 1u;
-        current = stack[sp];
+        current = row_pop(&st, sp);
     }
     return t;
 }
