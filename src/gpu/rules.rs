@@ -27,10 +27,11 @@ pub fn instance_lists_suit(device_type: wgpu::DeviceType) -> bool {
 /// shading data and vertices, packed nodes, objects, materials, the texture table and
 /// texels) from read-only storage textures (`textureLoad`) instead of storage buffers on
 /// a device of `device_type`: on lavapipe (a CPU adapter), whose image load is one AVX2
-/// gather per word where Mesa 22.3 loads a storage buffer lane by lane and Mesa 25 adds
-/// bounds and robustness checks to each gather: frames 1.04x to 1.5x faster on Mesa 22.3
-/// and 1.02x to 1.29x on Mesa 25 (docs/performance.md, nineteenth stop). Not measured on a
-/// GPU. `STRAHL_GEOMETRY_TEXTURES=0|1` decides instead.
+/// gather per word where Mesa 22.3 loads a storage buffer lane by lane; Mesa 25's storage
+/// buffers gather too, and the storage textures were still faster there: frames 1.0x to
+/// 1.66x faster on Mesa 22.3 (sampled textures, sixth stop; storage ones 1.04x to 1.5x
+/// more) and 1.02x to 1.29x on Mesa 25 (docs/performance.md, nineteenth stop). Not
+/// measured on a GPU. `STRAHL_GEOMETRY_TEXTURES=0|1` decides instead.
 pub fn geometry_textures_suit(device_type: wgpu::DeviceType) -> bool {
     switch("GEOMETRY_TEXTURES", device_type == wgpu::DeviceType::Cpu)
 }
@@ -43,7 +44,7 @@ pub fn geometry_textures_suit(device_type: wgpu::DeviceType) -> bool {
 /// slower than its storage buffers, storage textures faster: docs/performance.md,
 /// nineteenth stop).
 pub fn reads_storage_textures(adapter: &wgpu::Adapter) -> bool {
-    [wgpu::TextureFormat::R32Uint, wgpu::TextureFormat::Rgba32Uint].iter().all(|&f| {
+    super::split::TEXTURE_FORMATS.iter().all(|&f| {
         let flags = adapter.get_texture_format_features(f).flags;
         flags.contains(wgpu::TextureFormatFeatureFlags::STORAGE_READ_ONLY)
     })

@@ -3,13 +3,13 @@
 //! stage's loads of the samples within the filter's reach (36 samples of five words a
 //! pixel for a Gaussian of radius 1 at 4 spp) were most of a frame on Mesa 22.3, which
 //! loads a storage buffer lane by lane; a texture's load is one AVX2 gather per word
-//! (Mesa 25 too: its storage buffer was 0.88x to 0.96x). So after the trace stage, the samples buffer is
-//! copied into an `Rgba32Uint` texture [`WIDTH`] texels wide, four words a texel in
-//! the buffer's order, and `shaders/reconstruct.wgsl` reads a sample's five words from
-//! the two texels they lie in with `textureLoad` (`SAMPLES_FROM_TEXTURE`), a read-only
-//! storage texture as the geometry textures are ([`super::reads_storage_textures`]: a
-//! sampled one was 1.03x to 1.17x slower). Elsewhere a one-texel texture stands in for
-//! the binding.
+//! (Mesa 25 too: its storage buffer was 0.88x to 0.96x). So after the trace stage, the
+//! samples buffer is copied into an `Rgba32Uint` texture [`WIDTH`] texels wide, four
+//! words a texel in the buffer's order, and `shaders/reconstruct.wgsl` reads a sample's
+//! five words from the two texels they lie in with `textureLoad`
+//! (`SAMPLES_FROM_TEXTURE`), a read-only storage texture as the geometry textures are
+//! ([`super::reads_storage_textures`]: a sampled one was 1.03x to 1.17x slower).
+//! Elsewhere a one-texel texture stands in for the binding.
 
 use crate::types::Sample;
 
@@ -64,7 +64,7 @@ impl SampleWords {
         let texture = device.create_texture(&super::geometry::texture_2d(
             NAME,
             [width, height],
-            wgpu::TextureFormat::Rgba32Uint,
+            super::split::ELEMENT_TEXEL.1,
             wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_DST,
         ));
         let view = texture.create_view(&Default::default());

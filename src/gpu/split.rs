@@ -120,6 +120,13 @@ pub const ARRAY_COUNT: usize = 9;
 /// The format of the textures of words (a word a texel), as WGSL and wgpu name it.
 pub const WORD_TEXEL: (&str, wgpu::TextureFormat) = ("r32uint", wgpu::TextureFormat::R32Uint);
 
+/// The format of the textures of elements of 16 bytes or more, as WGSL and wgpu name it.
+pub const ELEMENT_TEXEL: (&str, wgpu::TextureFormat) =
+    ("rgba32uint", wgpu::TextureFormat::Rgba32Uint);
+
+/// Every format the geometry textures take (the samples texture's too).
+pub const TEXTURE_FORMATS: [wgpu::TextureFormat; 2] = [WORD_TEXEL.1, ELEMENT_TEXEL.1];
+
 /// The binding of array `k`'s word texture is this plus `k`.
 pub const TEXTURE_BINDINGS: u32 = 200;
 
@@ -199,7 +206,7 @@ impl SplitLayout {
     pub fn element_format(k: usize) -> (&'static str, wgpu::TextureFormat) {
         match Self::element_texel(k) {
             4 => WORD_TEXEL,
-            _ => ("rgba32uint", wgpu::TextureFormat::Rgba32Uint),
+            _ => ELEMENT_TEXEL,
         }
     }
 
