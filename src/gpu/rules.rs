@@ -42,7 +42,8 @@ pub fn geometry_textures_suit(device_type: wgpu::DeviceType) -> bool {
 /// instructions a word on Mesa 22.3), its storage image load does not (frames 1.04x to
 /// 1.5x faster than sampled textures on Mesa 22.3; on Mesa 25 sampled textures were
 /// slower than its storage buffers, storage textures faster: docs/performance.md,
-/// nineteenth stop).
+/// nineteenth stop). WebGPU guarantees both (wgpu's `guaranteed_format_features`), so
+/// this only guards against an adapter that breaks the guarantee.
 pub fn reads_storage_textures(adapter: &wgpu::Adapter) -> bool {
     super::split::TEXTURE_FORMATS.iter().all(|&f| {
         let flags = adapter.get_texture_format_features(f).flags;
