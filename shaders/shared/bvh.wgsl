@@ -156,8 +156,9 @@ fn enter_boxes(b: ChildBoxes, children: vec2<u32>, origin: vec3<f32>, inv_d: vec
 // One step down a packed node whose children the ray (or the row of rays) enters as
 // `entered` says (bit 0: left, bit 1: right): into the only child entered; into the first
 // of both (`left_first`) with the other postponed on the stack; or, entering neither, to
-// the child postponed last (PACKED_NONE when none is left). The descent of both the
-// per-lane walk below and the row packets (shared/rows.wgsl).
+// the child postponed last (PACKED_NONE when none is left). The per-lane walk's descent
+// below; the row packets take the same step over the row's stack in registers
+// (`row_descend` in shared/rows.wgsl).
 fn descend(children: vec2<u32>, entered: u32, left_first: bool, sp: ptr<function, u32>) -> u32 {
     if entered == 3u {
         stack[*sp] = select(children.x, children.y, left_first);
