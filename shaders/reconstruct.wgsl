@@ -50,7 +50,7 @@ fn sample_of(k: u32) -> Sample {
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     load_uniforms();
-    if id.x >= tile.out_size.x || id.y >= tile.out_size.y {
+    if (id.x >= tile.out_size.x) | (id.y >= tile.out_size.y) {
         return;
     }
     let px = i32(tile.out_origin.x + id.x);

@@ -240,7 +240,7 @@ fn primary_quad(ray: Ray, hit: Hit, k: u32) -> Primary {
 
 // Whether a camera ray's surface is shaded: it was hit and has a local colour.
 fn primary_lit(p: Primary) -> bool {
-    return p.found && p.local_weight > 0.0;
+    return p.found & (p.local_weight > 0.0);
 }
 
 // A camera ray's surface as `shade_quad` takes it.
@@ -329,7 +329,7 @@ fn pick_hit(k: u32, a: Hit, b: Hit, c: Hit, d: Hit) -> Hit {
 
 // A pixel of the trace window (`id`) and whether it lies inside it.
 fn window_pixel(id: vec2<u32>) -> bool {
-    return id.x < tile.trace_size.x && id.y < tile.trace_size.y;
+    return (id.x < tile.trace_size.x) & (id.y < tile.trace_size.y);
 }
 
 // Write sample `s` (at image position `at`, colour `c`) of window pixel `id`, if inside;

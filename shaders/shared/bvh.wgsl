@@ -82,7 +82,7 @@ fn cross_analytic(obj: Object, index: u32, origin: vec3<f32>, dir: vec3<f32>, sh
     let c = analytic_crossings(obj.kind, obj.flags, to_object_point(obj, origin), to_object_vector(obj, dir));
     for (var i = 0u; i < 4u; i++) {
         let t = c.t[i];
-        if t > 0.0 && t < (*result).hit.t && cross_surface(result, shadow, obj.material, Hit(t, 0.0, 0.0, index, NO_HIT, c.part[i])) {
+        if ((t > 0.0) & (t < (*result).hit.t)) && cross_surface(result, shadow, obj.material, Hit(t, 0.0, 0.0, index, NO_HIT, c.part[i])) {
             return true;
         }
     }
@@ -286,10 +286,10 @@ fn traverse(origin: vec3<f32>, dir: vec3<f32>, t_max: f32, shadow: bool) -> Trac
             let right = node_at(l + 1u);
             let tl = box_entry(left.aabb_min, left.aabb_max, o, inv_d, result.hit.t);
             let tr = box_entry(right.aabb_min, right.aabb_max, o, inv_d, result.hit.t);
-            if tl != T_INF || tr != T_INF {
+            if (tl != T_INF) | (tr != T_INF) {
                 // Enter the child the ray enters alone, or the one `enter_left_first`
                 // picks; keep the other for later.
-                let left_first = select(tl <= tr, enter_left_first(tl, tr, shadow), tl != T_INF && tr != T_INF);
+                let left_first = select(tl <= tr, enter_left_first(tl, tr, shadow), (tl != T_INF) & (tr != T_INF));
                 if left_first {
                     index = l;
                     if tr != T_INF {

@@ -16,7 +16,7 @@ fn sinc(x: f32) -> f32 {
 // The 1D filter at offset x (pixels) from the centre; the support is [-radius, radius).
 fn filter_1d(x: f32) -> f32 {
     let r = params.filter_radius;
-    if x < -r || x >= r {
+    if (x < -r) | (x >= r) {
         return 0.0;
     }
     switch FILTER {

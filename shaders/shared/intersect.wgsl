@@ -79,10 +79,7 @@ fn box_entry(aabb_min: vec3<f32>, aabb_max: vec3<f32>, o: vec3<f32>, inv_d: vec3
 // The axis along which d is largest in magnitude (ties go to the later axis).
 fn dominant_axis(d: vec3<f32>) -> u32 {
     let a = abs(d);
-    if a.x > a.y && a.x > a.z {
-        return 0u;
-    }
-    return select(2u, 1u, a.y > a.z);
+    return select(select(2u, 1u, a.y > a.z), 0u, (a.x > a.y) & (a.x > a.z));
 }
 
 // The components of v in the ray frame of the watertight test: the ray's dominant axis
@@ -124,12 +121,15 @@ fn intersect_triangle(tri: Triangle, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> 
     let u = cx * by - cy * bx;
     let v = ax * cy - ay * cx;
     let w = bx * ay - by * ax;
-    let mixed = (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0);
+    // `&` and `|` on bools where both sides are cheap and pure: naga lowers `&&` and `||`
+    // to an `if` that stores into a local (short-circuit), which Mesa 22.3's llvmpipe runs
+    // with its masks (bench bunny 1.06x to 1.10x with this throughout the walks).
+    let mixed = ((u < 0.0) | (v < 0.0) | (w < 0.0)) & ((u > 0.0) | (v > 0.0) | (w > 0.0));
     let det = u + v + w;
     let t_scaled = u * (sz * a.z) + v * (sz * b.z) + w * (sz * c.z);
     let inv_det = 1.0 / det;
     let t = t_scaled * inv_det;
-    let hit = !mixed && det != 0.0 && t > 0.0 && t < t_max;
+    let hit = !mixed & (det != 0.0) & (t > 0.0) & (t < t_max);
     return vec3<f32>(select(T_INF, t, hit), v * inv_det, w * inv_det);
 }
 
@@ -140,7 +140,7 @@ fn intersect_triangle(tri: Triangle, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> 
 // 2019, ch. 7). Twin: `unit_roots` in src/cpu/intersect.rs.
 fn unit_roots(a: f32, b: f32, c: f32, l2: f32) -> vec2<f32> {
     let disc = a * (1.0 - l2);
-    if disc < 0.0 || a == 0.0 {
+    if (disc < 0.0) | (a == 0.0) {
         return vec2<f32>(T_INF, T_INF);
     }
     let q = -b - select(sqrt(disc), -sqrt(disc), b < 0.0);
@@ -186,8 +186,8 @@ fn analytic_crossings(kind: u32, flags: u32, o: vec3<f32>, d: vec3<f32>) -> Cros
                 let r = circle_roots(o, d);
                 let z0 = o.z + r.x * d.z;
                 let z1 = o.z + r.y * d.z;
-                c.t.x = select(T_INF, r.x, z0 >= 0.0 && z0 <= 1.0);
-                c.t.y = select(T_INF, r.y, z1 >= 0.0 && z1 <= 1.0);
+                c.t.x = select(T_INF, r.x, (z0 >= 0.0) & (z0 <= 1.0));
+                c.t.y = select(T_INF, r.y, (z1 >= 0.0) & (z1 <= 1.0));
                 if (flags & OBJECT_FLAG_CAPS) != 0u && d.z != 0.0 {
                     let tb = -o.z / d.z;
                     let tt = (1.0 - o.z) / d.z;
@@ -204,7 +204,7 @@ fn analytic_crossings(kind: u32, flags: u32, o: vec3<f32>, d: vec3<f32>) -> Cros
                 if d.z != 0.0 {
                     let t = -o.z / d.z;
                     let p = o.xy + t * d.xy;
-                    c.t.x = select(T_INF, t, p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0);
+                    c.t.x = select(T_INF, t, (p.x >= 0.0) & (p.x <= 1.0) & (p.y >= 0.0) & (p.y <= 1.0));
                 }
             }
         }

@@ -23,9 +23,9 @@ fn row_step(ray: Ray, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool
 
 // `row_step` for the ray's nearest hit `hit`, found already.
 fn row_shade(ray: Ray, hit: Hit, has: bool, cone: vec2<f32>, weight: vec3<f32>, first: bool) -> RowStep {
-    let found = has && hit.object != NO_HIT;
+    let found = has & (hit.object != NO_HIT);
     var step = RowStep(hit, Surface(), Material(), found, vec3<f32>(0.0));
-    if has && !found {
+    if has & !found {
         step.color = weight * params.background;
     }
     // The surface, material and shading only where some lane of the row needs them: the
@@ -40,7 +40,7 @@ fn row_shade(ray: Ray, hit: Hit, has: bool, cone: vec2<f32>, weight: vec3<f32>, 
             primary_aov = AovSample(hit.t, step.s.normal.x, step.s.normal.y, step.s.normal.z, albedo.r, albedo.g, albedo.b);
         }
         let local_weight = 1.0 - step.mat.reflectivity - step.mat.transparency;
-        let lit = found && local_weight > 0.0;
+        let lit = found & (local_weight > 0.0);
         if row_any(lit) {
             let local = shade_row(Shaded(step.s, ray.dir, step.mat, lit));
             if lit {

@@ -212,7 +212,7 @@ fn row_descend(children: vec2<u32>, entered: u32, left_first: bool, st: ptr<func
 fn ray_children(n: RowNode, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, alive: bool, shadow: bool) -> vec2<i32> {
     let e = enter_boxes(n.boxes, n.children, o, inv_d, t_max);
     let hit = e.hit & vec2<bool>(alive);
-    let vote = select(0i, select(-1i, 1i, enter_left_first(e.near.x, e.near.y, shadow)), hit.x && hit.y);
+    let vote = select(0i, select(-1i, 1i, enter_left_first(e.near.x, e.near.y, shadow)), hit.x & hit.y);
     return vec2<i32>(select(0i, 1i, hit.x) | select(0i, 2i, hit.y), vote);
 }
 
@@ -221,7 +221,7 @@ fn ray_children(n: RowNode, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, alive: b
 fn ray_triangle(tri: Triangle, k: u32, material: u32, o: vec3<f32>, d: vec3<f32>, shadow: bool, result: ptr<function, Trace>, alive: ptr<function, bool>) {
     let h = intersect_triangle(tri, o, d, (*result).hit.t);
     let m = select(tri.material, material, material != NO_MATERIAL);
-    if *alive && h.x != T_INF && cross_surface(result, shadow, m, Hit(h.x, h.y, h.z, 0u, k, PART_SURFACE)) {
+    if (*alive & (h.x != T_INF)) && cross_surface(result, shadow, m, Hit(h.x, h.y, h.z, 0u, k, PART_SURFACE)) {
         *alive = false;
     }
 }
@@ -265,7 +265,7 @@ fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 
             // Bit 0: some ray enters the left child, bit 1: the right one (the same for
             // the whole row, so the vote below runs on every lane or none).
             let entered = row_or(u32(c0.x | c1.x | c2.x | c3.x));
-            let left_first = entered == 3u && row_sum(c0.y + c1.y + c2.y + c3.y) >= 0i;
+            let left_first = (entered == 3u) & (row_sum(c0.y + c1.y + c2.y + c3.y) >= 0i);
             current = row_descend(n.children, entered, left_first, &st, &sp);
         }
         if current == PACKED_NONE {
@@ -279,7 +279,7 @@ fn traverse_packet4(root: u32, material: u32, r: Rays4, shadow: bool) -> Trace4 
             ray_triangle(tri, k, material, r.o2, r.d2, shadow, &t2, &alive2);
             ray_triangle(tri, k, material, r.o3, r.d3, shadow, &t3, &alive3);
         }
-        if shadow && row_or(u32(alive0 || alive1 || alive2 || alive3)) == 0u {
+        if shadow & (row_or(u32(alive0 | alive1 | alive2 | alive3)) == 0u) {
             break;
         }
         if sp == 0u {
@@ -322,7 +322,7 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
             let n = row_node(current, lane);
             let c = ray_children(n, o, inv, t.hit.t, alive, shadow);
             let entered = row_or(u32(c.x));
-            let left_first = entered == 3u && row_sum(c.y) >= 0i;
+            let left_first = (entered == 3u) & (row_sum(c.y) >= 0i);
             current = row_descend(n.children, entered, left_first, &st, &sp);
         }
         if current == PACKED_NONE {
@@ -332,7 +332,7 @@ fn traverse_packet1(root: u32, material: u32, o: vec3<f32>, d: vec3<f32>, t_max:
         for (var k = range.x; k < range.y; k++) {
             ray_triangle(row_triangle(k, lane), k, material, o, d, shadow, &t, &alive);
         }
-        if shadow && !row_any(alive) {
+        if shadow & !row_any(alive) {
             break;
         }
         if sp == 0u {

@@ -114,7 +114,7 @@ fn bump_normal(n: vec3<f32>, uv: vec2<f32>, dpdu: vec3<f32>, dpdv: vec3<f32>, ma
     let hv = g.y;
     let t = dpdu - n * dot(n, dpdu);
     let b = dpdv - n * dot(n, dpdv);
-    if dot(t, t) == 0.0 || dot(b, b) == 0.0 {
+    if (dot(t, t) == 0.0) | (dot(b, b) == 0.0) {
         return n;
     }
     return normalize(n - mat.bump_strength * (hu * normalize(t) + hv * normalize(b)));
@@ -226,7 +226,7 @@ fn surface_cone(ray: Ray, hit: Hit, cone: vec2<f32>) -> Surface {
         let mat = material_at(s.material);
         let normal_mapped_here = NORMAL_MAPS && mat.normal_map != NO_TEXTURE;
         let bumped = BUMP && mat.bump != NO_TEXTURE;
-        if row_any(mat.texture != NO_TEXTURE || normal_mapped_here || bumped) {
+        if row_any((mat.texture != NO_TEXTURE) | normal_mapped_here | bumped) {
             var tu = dpdu;
             var tv = dpdv;
             if TWO_LEVEL {
@@ -337,7 +337,7 @@ fn light_ray(s: Surface, origin: vec3<f32>, light: Light, live: bool) -> LightRa
         r.t_max = T_INF;
     }
     r.n_dot_l = dot(s.normal, r.l);
-    r.lit = live && r.n_dot_l > 0.0 && spot > 0.0;
+    r.lit = live & (r.n_dot_l > 0.0) & (spot > 0.0);
     return r;
 }
 
@@ -399,7 +399,7 @@ fn local_colors(p: Shaded) -> mat2x3<f32> {
 
 // A light's term at a shaded surface for the shadow ray `r` that came back with `t`.
 fn shaded_term(p: Shaded, diffuse: vec3<f32>, r: LightRay, t: Trace) -> vec3<f32> {
-    if !r.lit || t.transmittance == 0.0 {
+    if !r.lit | (t.transmittance == 0.0) {
         return vec3<f32>(0.0);
     }
     return light_term(p.s, p.dir, p.mat, diffuse, r, t.transmittance);

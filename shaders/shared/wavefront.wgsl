@@ -68,7 +68,7 @@ fn main_hits(inv: RowInvocation) {
         let at = sample_at(id, s);
         let ray = camera_ray(at.x, at.y);
         let hit = traverse_row1(ray.origin, ray.dir, T_INF, false, live).hit;
-        any_hit = any_hit || (live && hit.object != NO_HIT);
+        any_hit = any_hit | (live & (hit.object != NO_HIT));
         if live {
             let k = sample_index(id, s);
             wave_hits[k] = wave_hit(hit);
@@ -112,7 +112,7 @@ fn main_shade(inv: RowInvocation) {
             let k = sample_index(id, s);
             hit = wave_hit_of(wave_hits[k], wave_prims[k]);
         }
-        let found = live && hit.object != NO_HIT;
+        let found = live & (hit.object != NO_HIT);
         var radiance = params.background;
         primary_aov = miss_aov();
         if row_any(found) {
