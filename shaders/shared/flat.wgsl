@@ -51,6 +51,9 @@ fn row_flat_box(i: u32, lane: u32) -> FlatBox {
 
 // Whether a ray (where `live`) enters entry `i`'s box before `t_max`. Called by all
 // lanes of the row together (`row_flat_box`). Twin: `enters_flat` in src/cpu/bvh.rs.
+// `&&` and `||` here, not `&` and `|` as in the triangle test: Mesa 25 branches over the
+// box test where no ray of the row is live (0.92x with `&` on spheres.toml, twentieth
+// stop); Mesa 22.3 is level either way.
 fn enters_flat(i: u32, lane: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> bool {
     let b = row_flat_box(i, lane);
     return live && (b.lo.w != 0.0 || box_entry(b.lo.xyz, b.hi.xyz, o, inv_d, t_max) != T_INF);
