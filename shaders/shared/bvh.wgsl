@@ -80,7 +80,9 @@ fn visit_analytic(index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, r
 // `visit_analytic` for an object already loaded (`obj`, at `index`).
 fn cross_analytic(obj: Object, index: u32, origin: vec3<f32>, dir: vec3<f32>, shadow: bool, result: ptr<function, Trace>) -> bool {
     let c = analytic_crossings(obj.kind, obj.flags, to_object_point(obj, origin), to_object_vector(obj, dir));
-    for (var i = 0u; i < 4u; i++) {
+    // Only cylinders (with caps) cross more than twice: without them the loop's constant
+    // count is 2, and the driver holds two copies of the crossing's test instead of four.
+    for (var i = 0u; i < select(2u, 4u, CYLINDERS); i++) {
         let t = c.t[i];
         if ((t > 0.0) & (t < (*result).hit.t)) && cross_surface(result, shadow, obj.material, Hit(t, 0.0, 0.0, index, NO_HIT, c.part[i])) {
             return true;
