@@ -172,32 +172,32 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     let inv3 = safe_inverse(r.d3);
     // The analytic objects some ray of the row enters, one pass each (at least one: the
     // loop's exit test is at its end, see `trace_radiance_row`).
-    // A word of 32 at a time, each found as the walk reaches its word.
+    // An outer loop over the words, an inner one over a word's objects: more than one
+    // word only with more than 32 analytic objects (FLAT_ANALYTIC_GROUPED; without, the
+    // outer loop is one pass). A word's next entries found inside the objects' loop
+    // instead cost every object's pass a masked pass of the word's box tests on Mesa
+    // 22.3 (and on Mesa 25, whose lanes do not know the row's bits are the same in all):
+    // spheres.toml 1.06x to 1.10x on both (twenty-first stop).
     var aword = 0u;
-    var bits = row_or(entered_analytic4(0u, r, inv0, inv1, inv2, inv3, r.t_max, live));
     loop {
-        if bits != 0u {
-            let i = 32u * aword + first_entered(bits);
-            let obj = row_flat_object(i, lane);
-            live.x = live.x && !cross_analytic(obj, obj.root, r.o0, r.d0, shadow, &a0);
-            live.y = live.y && !cross_analytic(obj, obj.root, r.o1, r.d1, shadow, &a1);
-            live.z = live.z && !cross_analytic(obj, obj.root, r.o2, r.d2, shadow, &a2);
-            live.w = live.w && !cross_analytic(obj, obj.root, r.o3, r.d3, shadow, &a3);
-        }
-        bits &= bits - 1u;
-        // More than one word only with more than 32 analytic objects (FLAT_ANALYTIC_GROUPED):
-        // without, no loop (Mesa 22.3 would run one masked pass of it per object).
-        if FLAT_ANALYTIC_GROUPED {
-            loop {
-                if bits != 0u || aword + 1u >= analytic_words() {
-                    break;
-                }
-                aword += 1u;
-                bits = row_or(entered_analytic4(aword, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+        var bits = row_or(entered_analytic4(aword, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+        loop {
+            if bits != 0u {
+                let i = 32u * aword + first_entered(bits);
+                let obj = row_flat_object(i, lane);
+                live.x = live.x && !cross_analytic(obj, obj.root, r.o0, r.d0, shadow, &a0);
+                live.y = live.y && !cross_analytic(obj, obj.root, r.o1, r.d1, shadow, &a1);
+                live.z = live.z && !cross_analytic(obj, obj.root, r.o2, r.d2, shadow, &a2);
+                live.w = live.w && !cross_analytic(obj, obj.root, r.o3, r.d3, shadow, &a3);
+            }
+            bits &= bits - 1u;
+            continuing {
+                break if bits == 0u || (shadow && !row_any(any(live)));
             }
         }
+        aword += 1u;
         continuing {
-            break if bits == 0u || (shadow && !row_any(any(live)));
+            break if !FLAT_ANALYTIC_GROUPED || aword >= analytic_words() || (shadow && !row_any(any(live)));
         }
     }
     if !PACKED_NODES {
@@ -213,41 +213,38 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     // The meshes some ray of the row enters before its nearest hit so far, a word of 32
     // at a time (as in `traverse_flat1`).
     var word = 0u;
-    var meshes = row_or(entered_meshes4(0u, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
     loop {
-        if meshes != 0u {
-            let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
-            let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
-            let o0 = to_object_point(obj, r.o0);
-            let o1 = to_object_point(obj, r.o1);
-            let o2 = to_object_point(obj, r.o2);
-            let o3 = to_object_point(obj, r.o3);
-            let d0 = to_object_vector(obj, r.d0);
-            let d1 = to_object_vector(obj, r.d1);
-            let d2 = to_object_vector(obj, r.d2);
-            let d3 = to_object_vector(obj, r.d3);
-            let m = traverse_packet4(obj.root, obj.material, Rays4(o0, d0, o1, d1, o2, d2, o3, d3, t_max, live), shadow);
-            a0 = join_flat(a0, m.a, obj.flags);
-            a1 = join_flat(a1, m.b, obj.flags);
-            a2 = join_flat(a2, m.c, obj.flags);
-            a3 = join_flat(a3, m.d, obj.flags);
-            if shadow {
-                live = live & vec4<bool>(a0.transmittance != 0.0, a1.transmittance != 0.0, a2.transmittance != 0.0, a3.transmittance != 0.0);
-            }
-        }
-        meshes &= meshes - 1u;
-        // More than one word only with more than 32 meshes (FLAT_GROUPED).
-        if FLAT_GROUPED {
-            loop {
-                if meshes != 0u || word + 1u >= mesh_words() {
-                    break;
+        var meshes = row_or(entered_meshes4(word, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+        loop {
+            if meshes != 0u {
+                let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
+                let t_max = vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t);
+                let o0 = to_object_point(obj, r.o0);
+                let o1 = to_object_point(obj, r.o1);
+                let o2 = to_object_point(obj, r.o2);
+                let o3 = to_object_point(obj, r.o3);
+                let d0 = to_object_vector(obj, r.d0);
+                let d1 = to_object_vector(obj, r.d1);
+                let d2 = to_object_vector(obj, r.d2);
+                let d3 = to_object_vector(obj, r.d3);
+                let m = traverse_packet4(obj.root, obj.material, Rays4(o0, d0, o1, d1, o2, d2, o3, d3, t_max, live), shadow);
+                a0 = join_flat(a0, m.a, obj.flags);
+                a1 = join_flat(a1, m.b, obj.flags);
+                a2 = join_flat(a2, m.c, obj.flags);
+                a3 = join_flat(a3, m.d, obj.flags);
+                if shadow {
+                    live = live & vec4<bool>(a0.transmittance != 0.0, a1.transmittance != 0.0, a2.transmittance != 0.0, a3.transmittance != 0.0);
                 }
-                word += 1u;
-                meshes = row_or(entered_meshes4(word, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+            }
+            meshes &= meshes - 1u;
+            continuing {
+                break if meshes == 0u || (shadow && !row_any(any(live)));
             }
         }
+        // More than one word only with more than 32 meshes (FLAT_GROUPED).
+        word += 1u;
         continuing {
-            break if meshes == 0u || (shadow && !row_any(any(live)));
+            break if !FLAT_GROUPED || word >= mesh_words() || (shadow && !row_any(any(live)));
         }
     }
     return Trace4(a0, a1, a2, a3);
@@ -261,28 +258,24 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     let inv_d = safe_inverse(d);
     // The analytic objects some ray of the row enters, one pass each (at least one: the
     // loop's exit test is at its end, see `trace_radiance_row`).
-    // A word of 32 at a time, each found as the walk reaches its word.
+    // A word of 32 at a time, as in `traverse_flat4`.
     var aword = 0u;
-    var bits = row_or(entered_analytic(0u, o, inv_d, t_max, alive));
     loop {
-        if bits != 0u {
-            let obj = row_flat_object(32u * aword + first_entered(bits), lane);
-            alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
-        }
-        bits &= bits - 1u;
-        // As in `traverse_flat4`.
-        if FLAT_ANALYTIC_GROUPED {
-            loop {
-                if bits != 0u || aword + 1u >= analytic_words() {
-                    break;
-                }
-                aword += 1u;
-                bits = row_or(entered_analytic(aword, o, inv_d, a.hit.t, alive));
+        var bits = row_or(entered_analytic(aword, o, inv_d, a.hit.t, alive));
+        loop {
+            if bits != 0u {
+                let obj = row_flat_object(32u * aword + first_entered(bits), lane);
+                alive = alive && !cross_analytic(obj, obj.root, o, d, shadow, &a);
+            }
+            bits &= bits - 1u;
+            // Shadow rays leave once the row's are all blocked (1.03x to 1.08x, paired).
+            continuing {
+                break if bits == 0u || (shadow && !row_any(alive));
             }
         }
-        // Shadow rays leave once the row's are all blocked (1.03x to 1.08x, paired).
+        aword += 1u;
         continuing {
-            break if bits == 0u || (shadow && !row_any(alive));
+            break if !FLAT_ANALYTIC_GROUPED || aword >= analytic_words() || (shadow && !row_any(alive));
         }
     }
     if !PACKED_NODES {
@@ -294,28 +287,25 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
         return join_flat(a, traverse_packet1(w.root, NO_MATERIAL, o, d, a.hit.t, alive, shadow), w.flags);
     }
     // The meshes some ray of the row enters before its nearest hit so far, one word of
-    // 32 at a time, each found as the walk reaches its word.
+    // 32 at a time (as the analytic objects).
     var word = 0u;
-    var meshes = row_or(entered_meshes(0u, o, inv_d, a.hit.t, alive));
     loop {
-        if meshes != 0u {
-            let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
-            let m = traverse_packet1(obj.root, obj.material, to_object_point(obj, o), to_object_vector(obj, d), a.hit.t, alive, shadow);
-            a = join_flat(a, m, obj.flags);
-            alive = alive && !(shadow && a.transmittance == 0.0);
-        }
-        meshes &= meshes - 1u;
-        if FLAT_GROUPED {
-            loop {
-                if meshes != 0u || word + 1u >= mesh_words() {
-                    break;
-                }
-                word += 1u;
-                meshes = row_or(entered_meshes(word, o, inv_d, a.hit.t, alive));
+        var meshes = row_or(entered_meshes(word, o, inv_d, a.hit.t, alive));
+        loop {
+            if meshes != 0u {
+                let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
+                let m = traverse_packet1(obj.root, obj.material, to_object_point(obj, o), to_object_vector(obj, d), a.hit.t, alive, shadow);
+                a = join_flat(a, m, obj.flags);
+                alive = alive && !(shadow && a.transmittance == 0.0);
+            }
+            meshes &= meshes - 1u;
+            continuing {
+                break if meshes == 0u || (shadow && !row_any(alive));
             }
         }
+        word += 1u;
         continuing {
-            break if meshes == 0u || (shadow && !row_any(alive));
+            break if !FLAT_GROUPED || word >= mesh_words() || (shadow && !row_any(alive));
         }
     }
     return a;
