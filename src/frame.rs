@@ -229,6 +229,22 @@ impl Features {
         }
     }
 
+    /// Whether a flat scene may take the row packets' quads where a context is set to
+    /// (`GpuContext::with_flat_quads`, for measuring): no instance, texture, bump map or
+    /// ray tree (whose four copies a lane compile for long and gained little:
+    /// planet.toml 1.04x to 1.08x for 0.6 s to 0.7 s more compile; docs/performance.md,
+    /// twenty-first stop), at most one word of analytic objects, and `STRAHL_QUADS` not
+    /// `0`.
+    pub fn fits_flat_quads(&self) -> bool {
+        self.flat
+            && !self.flat_instances
+            && !self.flat_analytic_grouped
+            && !self.textures
+            && !self.bump
+            && !self.ray_tree
+            && std::env::var("STRAHL_QUADS").map_or(true, |v| v.trim() != "0")
+    }
+
     /// Whether analytic primitives exist.
     pub fn analytic(&self) -> bool {
         self.analytic_kinds != 0

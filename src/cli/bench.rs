@@ -68,7 +68,8 @@ pub(crate) struct BenchArgs {
     #[arg(long, value_name = "DIR")]
     against_shaders: Option<PathBuf>,
     /// Also bench the GPU path with one of its device-chosen forms set as given
-    /// (`wavefront=0|1`, `instance-lists=0|1`, `geometry-textures=0|1`), frame by frame
+    /// (`wavefront=0|1`, `instance-lists=0|1`, `geometry-textures=0|1`, `flat-quads=0|1`),
+    /// frame by frame
     /// alternating with the default, and print the paired speedup; with
     /// `--against-shaders`, applied to that context.
     #[arg(long, value_name = "NAME=0|1", value_parser = parse_switch)]
@@ -81,6 +82,7 @@ enum Switch {
     Wavefront,
     InstanceLists,
     GeometryTextures,
+    FlatQuads,
 }
 
 /// Parse `--against-switch NAME=0|1`.
@@ -92,9 +94,10 @@ fn parse_switch(s: &str) -> std::result::Result<(Switch, bool), String> {
         "wavefront" => Switch::Wavefront,
         "instance-lists" => Switch::InstanceLists,
         "geometry-textures" => Switch::GeometryTextures,
+        "flat-quads" => Switch::FlatQuads,
         other => {
             return Err(format!(
-                "unknown switch `{other}` (use wavefront, instance-lists or geometry-textures)"
+                "unknown switch `{other}` (use wavefront, instance-lists, geometry-textures or flat-quads)"
             ));
         }
     };
@@ -111,6 +114,7 @@ fn switched(ctx: GpuContext, (switch, on): (Switch, bool)) -> GpuContext {
         Switch::Wavefront => ctx.with_wavefront(on),
         Switch::InstanceLists => ctx.with_instance_lists(on),
         Switch::GeometryTextures => ctx.with_geometry_textures(on),
+        Switch::FlatQuads => ctx.with_flat_quads(on),
     }
 }
 

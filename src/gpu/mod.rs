@@ -2,6 +2,7 @@
 //! the WGSL files and the CPU twins).
 
 pub mod disk_cache;
+mod forms;
 pub mod geometry;
 pub mod pipeline;
 pub mod quick_compile;
@@ -15,7 +16,10 @@ pub mod split;
 pub mod trace;
 pub mod wavefront;
 
-pub use rules::{geometry_textures_suit, instance_lists_suit, packets_fit, reads_storage_textures, wavefront_suits};
+pub use rules::{
+    flat_quads_suit, geometry_textures_suit, instance_lists_suit, packets_fit, reads_storage_textures,
+    wavefront_suits,
+};
 
 use crate::error::{Error, Result};
 pub use renderer::GpuRenderer;
@@ -45,6 +49,9 @@ pub struct GpuContext {
     /// Which scenes the row packets trace in the wavefront form where they trace one
     /// pixel per lane (see [`GpuContext::wavefront`]).
     wavefront: wavefront::WaveUse,
+    /// Whether flat scenes that fit them take the row packets' quads (see
+    /// [`GpuContext::with_flat_quads`]).
+    flat_quads: bool,
     /// The pipeline cache kept on disk, where the device has one.
     disk_cache: Option<disk_cache::DiskCache>,
 }
@@ -209,6 +216,7 @@ impl GpuContext {
         let geometry_textures =
             geometry_textures_suit(info.device_type) && reads_storage_textures(&adapter);
         let wavefront = wavefront_suits(info.device_type);
+        let flat_quads = flat_quads_suit();
         let disk_cache = disk_cache::directory()
             .and_then(|dir| disk_cache::DiskCache::open(&adapter, &device, &dir));
         Ok(Self {
@@ -222,6 +230,7 @@ impl GpuContext {
             instance_lists,
             geometry_textures,
             wavefront,
+            flat_quads,
             disk_cache,
         })
     }
@@ -292,50 +301,6 @@ impl GpuContext {
             dir.and_then(|d| disk_cache::DiskCache::open(&self.adapter, &self.device, d));
         self.pipelines = Default::default();
         self
-    }
-
-    /// This context with the instance lists on or off, whatever the driver.
-    pub fn with_instance_lists(mut self, on: bool) -> Self {
-        self.instance_lists = on;
-        self.pipelines = Default::default();
-        self
-    }
-
-    /// Whether the trace stage takes the row packets for a scene with `features`.
-    pub fn packets_for(&self, features: &crate::frame::Features) -> bool {
-        self.packets
-            && features.allows_packets()
-            && (!features.flat_instances || self.instance_lists)
-    }
-
-    /// Which scenes the row packets trace in the wavefront form where they trace one pixel
-    /// per lane ([`wavefront_suits`]).
-    pub fn wavefront(&self) -> wavefront::WaveUse {
-        self.wavefront
-    }
-
-    /// This context with the wavefront form for every scene that takes the row packets
-    /// one pixel per lane, or for none, whatever the driver.
-    pub fn with_wavefront(mut self, on: bool) -> Self {
-        self.wavefront = if on {
-            wavefront::WaveUse::All
-        } else {
-            wavefront::WaveUse::None
-        };
-        self.pipelines = Default::default();
-        self
-    }
-
-    /// How the trace stage runs for a scene with `features`.
-    pub fn form_for(&self, features: &crate::frame::Features) -> trace::Form {
-        let wavefront = self.wavefront.takes(features);
-        trace::Form::of(self.packets_for(features), self.quads_for(features), wavefront)
-    }
-
-    /// Whether the row packets trace four pixels per lane for a scene with `features`
-    /// (the `main_quads` entry point).
-    pub fn quads_for(&self, features: &crate::frame::Features) -> bool {
-        self.packets_for(features) && features.quads
     }
 
     /// The directory the pipelines' shaders come from, when not the built-in ones.

@@ -68,8 +68,20 @@ pub fn wavefront_suits(device_type: wgpu::DeviceType) -> wavefront::WaveUse {
     }
 }
 
+/// Whether flat scenes that fit them (`Features::fits_flat_quads`: no texture, bump map,
+/// instance or ray tree) take the row packets' quads: never by default. Paired on
+/// lavapipe (twenty-first stop, docs/performance.md), example.toml's frames were 1.28x
+/// faster at 1 spp on Mesa 22.3 and 25 but only 1.11x at 8 spp, scan.toml 0.94x to 1.05x
+/// at 320x240, and the stage compiled 0.3 s (Mesa 22.3) to 1.0 s (Mesa 25) longer: cold
+/// renders of example.toml at 20 and 64 spp took longer with them. `STRAHL_FLAT_QUADS=1`
+/// turns them on, for measuring (`STRAHL_QUADS=0` keeps every scene off the quads).
+pub fn flat_quads_suit() -> bool {
+    switch("FLAT_QUADS", false)
+}
+
 /// Whether subgroups of `min..=max` lanes suit the row packets: the packet walk loads a
 /// node's 8 words in lanes 0-7 and reduces over exactly 8 lanes.
 pub fn packets_fit(min: u32, max: u32) -> bool {
     min == 8 && max == 8
 }
+

@@ -239,6 +239,34 @@ fn flat_scenes_with_every_shape_take_the_packets_and_match() {
     compare("depth0", &scene, gpu, &lanes);
 }
 
+/// The same scene without its ray tree in the row packets' quads (four pixels a lane,
+/// the measuring form `--against-switch flat-quads=1`), at 2 spp over
+/// partial rows and quads: the per-lane walk's image exactly, the twin's within bounds.
+/// With a ray tree the scene does not fit them.
+#[test]
+fn flat_scenes_in_quads_match() {
+    let Some((gpu, lanes)) = contexts() else {
+        return;
+    };
+    let quads = GpuContext::new().unwrap().with_flat_quads(true);
+    let mut scene = scene(0, "");
+    scene.sampling.spp = 2;
+    let f = features(&scene);
+    assert!(f.fits_flat_quads() && !f.quads, "flat, not one world mesh");
+    assert!(
+        quads.quads_for(&f),
+        "the quads where the context takes them"
+    );
+    if std::env::var_os("STRAHL_FLAT_QUADS").is_none() {
+        assert!(!gpu.quads_for(&f), "not by default");
+    }
+    assert!(
+        !features(&self::scene(1, "")).fits_flat_quads(),
+        "a ray tree"
+    );
+    compare("quads", &scene, &quads, &lanes);
+}
+
 /// The same scene with its ray tree (mirrors and glass to depth 1 and 8): flat, the row
 /// packets with one pixel per lane (each lane's ray tree in the row's walks).
 #[test]
