@@ -68,10 +68,9 @@ pub(crate) struct BenchArgs {
     #[arg(long, value_name = "DIR")]
     against_shaders: Option<PathBuf>,
     /// Also bench the GPU path with one of its device-chosen forms set as given
-    /// (`wavefront=0|1`, `instance-lists=0|1`, `geometry-textures=0|1`, `flat-quads=0|1`),
-    /// frame by frame
-    /// alternating with the default, and print the paired speedup; with
-    /// `--against-shaders`, applied to that context.
+    /// (`wavefront=0|1`, `instance-lists=0|1`, `geometry-textures=0|1`,
+    /// `flat-quads=0|1`), frame by frame alternating with the default, and print the
+    /// paired speedup; with `--against-shaders`, applied to that context.
     #[arg(long, value_name = "NAME=0|1", value_parser = parse_switch)]
     against_switch: Option<(Switch, bool)>,
 }
