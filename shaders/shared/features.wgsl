@@ -15,7 +15,7 @@ override FLAT: bool = false;
 // mesh, walked in world space.
 override FLAT_INSTANCES: bool = false;
 // With FLAT_INSTANCES: more meshes than FLAT_GROUPED_MESHES (32), so the flat walks test
-// the boxes of groups of FLAT_GROUP meshes first (shared/flat.wgsl, `entered_grouped`),
+// the boxes of groups of FLAT_GROUP meshes first (shared/flat.wgsl, `entered_groups`),
 // and the meshes take more than one word of 32.
 override FLAT_GROUPED: bool = false;
 // With FLAT: more analytic objects than FLAT_GROUPED_MESHES (32), so the flat walks test

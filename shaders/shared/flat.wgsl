@@ -31,7 +31,7 @@ fn row_flat_object(i: u32, lane: u32) -> Object {
 // walks instead loop over the bits of the entries entered, one pass for each.
 // After the entries' boxes, FLAT_GROUPS group boxes (`SceneBuffers::flat_groups`), each
 // holding the boxes of FLAT_GROUP meshes (for FLAT_GROUPED) or analytic objects (for
-// FLAT_ANALYTIC_GROUPED; `entered_grouped`).
+// FLAT_ANALYTIC_GROUPED; `entered_groups`).
 const FLAT_GROUP: u32 = 8u;
 const FLAT_GROUPS: u32 = 28u;
 // The group boxes of meshes come first, then those of analytic objects.
@@ -70,18 +70,27 @@ fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, 
     return bits;
 }
 
-// `entered_flat` for entries [first, first + n) (n at most 32) of the groups from `group`
-// (FLAT_GROUPED, FLAT_ANALYTIC_GROUPED): only the entries of groups whose box some ray of
-// the row enters are tested. A group's box holds its meshes' boxes, so the bits are `entered_flat`'s (on
-// Mesa 22.3, the box tests of 64 instances that a camera ray missed cost more than its
-// walk of the floor; docs/performance.md). Called by all lanes of the row together.
-fn entered_grouped(first: u32, n: u32, group: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+// The groups [group, group + count) (count at most 32: FLAT_GROUPED, FLAT_ANALYTIC_GROUPED)
+// whose box some ray of the row enters, bit g for group `group + g`, the same in every
+// lane. A group's box holds the boxes of its FLAT_GROUP entries, so only the entries of
+// these can be entered (on Mesa 22.3, the box tests of 64 instances that a camera ray
+// missed cost more than its walk of the floor; docs/performance.md). Called by all lanes
+// of the row together.
+fn entered_groups(group: u32, count: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
     let lane = row_lane;
     var groups = 0u;
-    for (var g = 0u; g * FLAT_GROUP < n; g++) {
+    for (var g = 0u; g < count; g++) {
         groups |= select(0u, 1u << g, enters_flat(FLAT_OBJECTS + group + g, lane, o, inv_d, t_max, live));
     }
-    groups = row_or(groups);
+    return row_or(groups);
+}
+
+// `entered_flat` for entries [first, first + n) (n at most 32) of the groups in `groups`
+// alone (bit g: entries first + 8g to first + 8g + 7; the same in every lane): the bits
+// are `entered_flat`'s. Called by all lanes of the row together.
+fn entered_in_groups(first: u32, n: u32, groups_in: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    let lane = row_lane;
+    var groups = groups_in;
     var bits = 0u;
     loop {
         if groups == 0u {
@@ -96,46 +105,70 @@ fn entered_grouped(first: u32, n: u32, group: u32, o: vec3<f32>, inv_d: vec3<f32
     return bits;
 }
 
+// The groups of word `word` among `groups` (bits from 0; 32 / FLAT_GROUP groups a
+// word, so the 32 bits of `groups` cover FLAT_GROUP words).
+fn groups_in_word(groups: u32, word: u32) -> u32 {
+    let per_word = 32u / FLAT_GROUP;
+    return select(0u, (groups >> (per_word * word)) & ((1u << per_word) - 1u), word < FLAT_GROUP);
+}
+
+// The words a walk takes, bit w for word w: with `grouped`, those that hold a group in
+// `groups` (a word none of whose groups the row enters is skipped whole: spheres.toml
+// 1.23x on Mesa 22.3, 1.16x on Mesa 25, twenty-first stop); else word 0 alone.
+fn words_to_walk(grouped: bool, groups: u32) -> u32 {
+    if !grouped {
+        return 1u;
+    }
+    var words = 0u;
+    for (var w = 0u; w < FLAT_GROUP; w++) {
+        words |= select(0u, 1u << w, groups_in_word(groups, w) != 0u);
+    }
+    return words;
+}
+
 // The lowest entry of `bits` (31 when there is none, so that a pass over none reads
 // inside the table).
 fn first_entered(bits: u32) -> u32 {
     return min(firstTrailingBit(bits), 31u);
 }
 
-// The flat table's meshes this lane's ray enters, 32 to a `word`.
-fn entered_meshes(word: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+// The lowest word of `words` (`words_to_walk`; 0 when there is none, so that the pass
+// over none reads inside the table).
+fn first_word(words: u32) -> u32 {
+    return select(0u, firstTrailingBit(words), words != 0u);
+}
+
+// The groups of the flat table's meshes (FLAT_GROUPED) some ray of the row enters.
+fn mesh_groups(o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    return entered_groups(0u, (params.flat_meshes + FLAT_GROUP - 1u) / FLAT_GROUP, o, inv_d, t_max, live);
+}
+
+// The flat table's meshes this lane's ray enters, 32 to a `word`, of the groups in
+// `groups` (`mesh_groups`) where FLAT_GROUPED.
+fn entered_meshes(word: u32, groups: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
     let first = 32u * word;
-    let n = min(params.flat_meshes - first, 32u);
+    let n = min(params.flat_meshes - min(first, params.flat_meshes), 32u);
     if FLAT_GROUPED {
-        return entered_grouped(params.flat_analytic + first, n, (32u / FLAT_GROUP) * word, o, inv_d, t_max, live);
+        return entered_in_groups(params.flat_analytic + first, n, groups_in_word(groups, word), o, inv_d, t_max, live);
     }
     return entered_flat(params.flat_analytic + first, n, o, inv_d, t_max, live);
 }
 
-// The number of 32-mesh words of the flat table.
-fn mesh_words() -> u32 {
-    return (params.flat_meshes + 31u) / 32u;
+// The groups of the flat table's analytic objects (FLAT_ANALYTIC_GROUPED) some ray of
+// the row enters.
+fn analytic_groups(o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+    return entered_groups(FLAT_MESH_GROUPS, (params.flat_analytic + FLAT_GROUP - 1u) / FLAT_GROUP, o, inv_d, t_max, live);
 }
 
-// The flat table's analytic objects this lane's ray enters, 32 to a `word`.
-fn entered_analytic(word: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+// The flat table's analytic objects this lane's ray enters, 32 to a `word`, of the
+// groups in `groups` (`analytic_groups`) where FLAT_ANALYTIC_GROUPED.
+fn entered_analytic(word: u32, groups: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
     let first = 32u * word;
     let n = analytic_in_word(word);
     if FLAT_ANALYTIC_GROUPED {
-        return entered_grouped(first, n, FLAT_MESH_GROUPS + (32u / FLAT_GROUP) * word, o, inv_d, t_max, live);
+        return entered_in_groups(first, n, groups_in_word(groups, word), o, inv_d, t_max, live);
     }
     return entered_flat(first, n, o, inv_d, t_max, live);
-}
-
-// `entered_analytic` for a lane's four rays: the analytic objects any of them enters.
-fn entered_analytic4(word: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
-    return entered_analytic(word, r.o0, inv0, t_max.x, live.x) | entered_analytic(word, r.o1, inv1, t_max.y, live.y)
-        | entered_analytic(word, r.o2, inv2, t_max.z, live.z) | entered_analytic(word, r.o3, inv3, t_max.w, live.w);
-}
-
-// The number of 32-entry words of the flat table's analytic objects (at least one).
-fn analytic_words() -> u32 {
-    return max((params.flat_analytic + 31u) / 32u, 1u);
 }
 
 // The flat table's analytic objects in `word` (32 at most).
@@ -143,16 +176,34 @@ fn analytic_in_word(word: u32) -> u32 {
     return min(params.flat_analytic - min(32u * word, params.flat_analytic), 32u);
 }
 
+// `analytic_groups` for a lane's four rays.
+fn analytic_groups4(r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    return analytic_groups(r.o0, inv0, t_max.x, live.x) | analytic_groups(r.o1, inv1, t_max.y, live.y)
+        | analytic_groups(r.o2, inv2, t_max.z, live.z) | analytic_groups(r.o3, inv3, t_max.w, live.w);
+}
+
+// `entered_analytic` for a lane's four rays: the analytic objects any of them enters.
+fn entered_analytic4(word: u32, groups: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    return entered_analytic(word, groups, r.o0, inv0, t_max.x, live.x) | entered_analytic(word, groups, r.o1, inv1, t_max.y, live.y)
+        | entered_analytic(word, groups, r.o2, inv2, t_max.z, live.z) | entered_analytic(word, groups, r.o3, inv3, t_max.w, live.w);
+}
+
+// `mesh_groups` for a lane's four rays.
+fn mesh_groups4(r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    return mesh_groups(r.o0, inv0, t_max.x, live.x) | mesh_groups(r.o1, inv1, t_max.y, live.y)
+        | mesh_groups(r.o2, inv2, t_max.z, live.z) | mesh_groups(r.o3, inv3, t_max.w, live.w);
+}
+
+// `entered_meshes` for a lane's four rays: the meshes any of them enters.
+fn entered_meshes4(word: u32, groups: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    return entered_meshes(word, groups, r.o0, inv0, t_max.x, live.x) | entered_meshes(word, groups, r.o1, inv1, t_max.y, live.y)
+        | entered_meshes(word, groups, r.o2, inv2, t_max.z, live.z) | entered_meshes(word, groups, r.o3, inv3, t_max.w, live.w);
+}
+
 // `entered_flat` for a lane's four rays: the entries any of them enters.
 fn entered_flat4(first: u32, n: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
     return entered_flat(first, n, r.o0, inv0, t_max.x, live.x) | entered_flat(first, n, r.o1, inv1, t_max.y, live.y)
         | entered_flat(first, n, r.o2, inv2, t_max.z, live.z) | entered_flat(first, n, r.o3, inv3, t_max.w, live.w);
-}
-
-// `entered_meshes` for a lane's four rays: the meshes any of them enters.
-fn entered_meshes4(word: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
-    return entered_meshes(word, r.o0, inv0, t_max.x, live.x) | entered_meshes(word, r.o1, inv1, t_max.y, live.y)
-        | entered_meshes(word, r.o2, inv2, t_max.z, live.z) | entered_meshes(word, r.o3, inv3, t_max.w, live.w);
 }
 
 // A flat scene (FLAT) for the whole row, four rays per lane: each lane tests its rays
@@ -174,13 +225,20 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     // loop's exit test is at its end, see `trace_radiance_row`).
     // An outer loop over the words, an inner one over a word's objects: more than one
     // word only with more than 32 analytic objects (FLAT_ANALYTIC_GROUPED; without, the
-    // outer loop is one pass). A word's next entries found inside the objects' loop
-    // instead cost every object's pass a masked pass of the word's box tests on Mesa
-    // 22.3 (and on Mesa 25, whose lanes do not know the row's bits are the same in all):
-    // spheres.toml 1.06x to 1.10x on both (twenty-first stop).
-    var aword = 0u;
+    // outer loop is one pass), and then only the words with a group some ray enters, all
+    // groups tested first (`words_to_walk`). A word's next entries found inside the
+    // objects' loop instead cost every object's pass a masked pass of the word's box
+    // tests on Mesa 22.3 (and on Mesa 25, whose lanes do not know the row's bits are the
+    // same in all): spheres.toml 1.06x to 1.10x on both; skipping the words without an
+    // entered group another 1.16x to 1.23x (twenty-first stop).
+    var groups = 0u;
+    if FLAT_ANALYTIC_GROUPED {
+        groups = analytic_groups4(r, inv0, inv1, inv2, inv3, r.t_max, live);
+    }
+    var words = words_to_walk(FLAT_ANALYTIC_GROUPED, groups);
     loop {
-        var bits = row_or(entered_analytic4(aword, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+        let aword = first_word(words);
+        var bits = row_or(entered_analytic4(aword, groups, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
         loop {
             if bits != 0u {
                 let i = 32u * aword + first_entered(bits);
@@ -195,9 +253,9 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
                 break if bits == 0u || (shadow && !row_any(any(live)));
             }
         }
-        aword += 1u;
+        words &= words - 1u;
         continuing {
-            break if !FLAT_ANALYTIC_GROUPED || aword >= analytic_words() || (shadow && !row_any(any(live)));
+            break if !FLAT_ANALYTIC_GROUPED || words == 0u || (shadow && !row_any(any(live)));
         }
     }
     if !PACKED_NODES {
@@ -212,9 +270,14 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     }
     // The meshes some ray of the row enters before its nearest hit so far, a word of 32
     // at a time (as in `traverse_flat1`).
-    var word = 0u;
+    var mgroups = 0u;
+    if FLAT_GROUPED {
+        mgroups = mesh_groups4(r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live);
+    }
+    var mwords = words_to_walk(FLAT_GROUPED, mgroups);
     loop {
-        var meshes = row_or(entered_meshes4(word, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
+        let word = first_word(mwords);
+        var meshes = row_or(entered_meshes4(word, mgroups, r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live));
         loop {
             if meshes != 0u {
                 let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
@@ -242,9 +305,9 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
             }
         }
         // More than one word only with more than 32 meshes (FLAT_GROUPED).
-        word += 1u;
+        mwords &= mwords - 1u;
         continuing {
-            break if !FLAT_GROUPED || word >= mesh_words() || (shadow && !row_any(any(live)));
+            break if !FLAT_GROUPED || mwords == 0u || (shadow && !row_any(any(live)));
         }
     }
     return Trace4(a0, a1, a2, a3);
@@ -259,9 +322,14 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     // The analytic objects some ray of the row enters, one pass each (at least one: the
     // loop's exit test is at its end, see `trace_radiance_row`).
     // A word of 32 at a time, as in `traverse_flat4`.
-    var aword = 0u;
+    var groups = 0u;
+    if FLAT_ANALYTIC_GROUPED {
+        groups = analytic_groups(o, inv_d, t_max, alive);
+    }
+    var words = words_to_walk(FLAT_ANALYTIC_GROUPED, groups);
     loop {
-        var bits = row_or(entered_analytic(aword, o, inv_d, a.hit.t, alive));
+        let aword = first_word(words);
+        var bits = row_or(entered_analytic(aword, groups, o, inv_d, a.hit.t, alive));
         loop {
             if bits != 0u {
                 let obj = row_flat_object(32u * aword + first_entered(bits), lane);
@@ -273,9 +341,9 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
                 break if bits == 0u || (shadow && !row_any(alive));
             }
         }
-        aword += 1u;
+        words &= words - 1u;
         continuing {
-            break if !FLAT_ANALYTIC_GROUPED || aword >= analytic_words() || (shadow && !row_any(alive));
+            break if !FLAT_ANALYTIC_GROUPED || words == 0u || (shadow && !row_any(alive));
         }
     }
     if !PACKED_NODES {
@@ -288,9 +356,14 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     }
     // The meshes some ray of the row enters before its nearest hit so far, one word of
     // 32 at a time (as the analytic objects).
-    var word = 0u;
+    var mgroups = 0u;
+    if FLAT_GROUPED {
+        mgroups = mesh_groups(o, inv_d, a.hit.t, alive);
+    }
+    var mwords = words_to_walk(FLAT_GROUPED, mgroups);
     loop {
-        var meshes = row_or(entered_meshes(word, o, inv_d, a.hit.t, alive));
+        let word = first_word(mwords);
+        var meshes = row_or(entered_meshes(word, mgroups, o, inv_d, a.hit.t, alive));
         loop {
             if meshes != 0u {
                 let obj = row_flat_object(params.flat_analytic + 32u * word + first_entered(meshes), lane);
@@ -303,9 +376,9 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
                 break if meshes == 0u || (shadow && !row_any(alive));
             }
         }
-        word += 1u;
+        mwords &= mwords - 1u;
         continuing {
-            break if !FLAT_GROUPED || word >= mesh_words() || (shadow && !row_any(alive));
+            break if !FLAT_GROUPED || mwords == 0u || (shadow && !row_any(alive));
         }
     }
     return a;
