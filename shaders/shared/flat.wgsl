@@ -70,19 +70,25 @@ fn entered_flat(first: u32, n: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, 
     return bits;
 }
 
-// The groups [group, group + count) (count at most 32: FLAT_GROUPED, FLAT_ANALYTIC_GROUPED)
-// whose box some ray of the row enters, bit g for group `group + g`, the same in every
-// lane. A group's box holds the boxes of its FLAT_GROUP entries, so only the entries of
+// The groups [span.x, span.x + span.y) (at most 32: `mesh_group_span`,
+// `analytic_group_span`) whose box some ray of the row enters, bit g for group
+// `span.x + g`, the same in every lane. A group's box holds the boxes of its FLAT_GROUP entries, so only the entries of
 // these can be entered (on Mesa 22.3, the box tests of 64 instances that a camera ray
 // missed cost more than its walk of the floor; docs/performance.md). Called by all lanes
 // of the row together.
-fn entered_groups(group: u32, count: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
+fn entered_groups(span: vec2<u32>, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
     let lane = row_lane;
     var groups = 0u;
-    for (var g = 0u; g < count; g++) {
-        groups |= select(0u, 1u << g, enters_flat(FLAT_OBJECTS + group + g, lane, o, inv_d, t_max, live));
+    for (var g = 0u; g < span.y; g++) {
+        groups |= select(0u, 1u << g, enters_flat(FLAT_OBJECTS + span.x + g, lane, o, inv_d, t_max, live));
     }
     return row_or(groups);
+}
+
+// `entered_groups` for a lane's four rays.
+fn entered_groups4(span: vec2<u32>, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
+    return entered_groups(span, r.o0, inv0, t_max.x, live.x) | entered_groups(span, r.o1, inv1, t_max.y, live.y)
+        | entered_groups(span, r.o2, inv2, t_max.z, live.z) | entered_groups(span, r.o3, inv3, t_max.w, live.w);
 }
 
 // `entered_flat` for entries [first, first + n) (n at most 32) of the groups in `groups`
@@ -138,13 +144,13 @@ fn first_word(words: u32) -> u32 {
     return select(0u, firstTrailingBit(words), words != 0u);
 }
 
-// The groups of the flat table's meshes (FLAT_GROUPED) some ray of the row enters.
-fn mesh_groups(o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
-    return entered_groups(0u, (params.flat_meshes + FLAT_GROUP - 1u) / FLAT_GROUP, o, inv_d, t_max, live);
+// The group boxes of the flat table's meshes (FLAT_GROUPED): the first and how many.
+fn mesh_group_span() -> vec2<u32> {
+    return vec2<u32>(0u, (params.flat_meshes + FLAT_GROUP - 1u) / FLAT_GROUP);
 }
 
 // The flat table's meshes this lane's ray enters, 32 to a `word`, of the groups in
-// `groups` (`mesh_groups`) where FLAT_GROUPED.
+// `groups` (`entered_groups` of `mesh_group_span`) where FLAT_GROUPED.
 fn entered_meshes(word: u32, groups: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
     let first = 32u * word;
     let n = min(params.flat_meshes - min(first, params.flat_meshes), 32u);
@@ -154,14 +160,14 @@ fn entered_meshes(word: u32, groups: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max:
     return entered_flat(params.flat_analytic + first, n, o, inv_d, t_max, live);
 }
 
-// The groups of the flat table's analytic objects (FLAT_ANALYTIC_GROUPED) some ray of
-// the row enters.
-fn analytic_groups(o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
-    return entered_groups(FLAT_MESH_GROUPS, (params.flat_analytic + FLAT_GROUP - 1u) / FLAT_GROUP, o, inv_d, t_max, live);
+// The group boxes of the flat table's analytic objects (FLAT_ANALYTIC_GROUPED): the
+// first and how many.
+fn analytic_group_span() -> vec2<u32> {
+    return vec2<u32>(FLAT_MESH_GROUPS, (params.flat_analytic + FLAT_GROUP - 1u) / FLAT_GROUP);
 }
 
 // The flat table's analytic objects this lane's ray enters, 32 to a `word`, of the
-// groups in `groups` (`analytic_groups`) where FLAT_ANALYTIC_GROUPED.
+// groups in `groups` (`entered_groups` of `analytic_group_span`) where FLAT_ANALYTIC_GROUPED.
 fn entered_analytic(word: u32, groups: u32, o: vec3<f32>, inv_d: vec3<f32>, t_max: f32, live: bool) -> u32 {
     let first = 32u * word;
     let n = analytic_in_word(word);
@@ -176,34 +182,16 @@ fn analytic_in_word(word: u32) -> u32 {
     return min(params.flat_analytic - min(32u * word, params.flat_analytic), 32u);
 }
 
-// `analytic_groups` for a lane's four rays.
-fn analytic_groups4(r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
-    return analytic_groups(r.o0, inv0, t_max.x, live.x) | analytic_groups(r.o1, inv1, t_max.y, live.y)
-        | analytic_groups(r.o2, inv2, t_max.z, live.z) | analytic_groups(r.o3, inv3, t_max.w, live.w);
-}
-
 // `entered_analytic` for a lane's four rays: the analytic objects any of them enters.
 fn entered_analytic4(word: u32, groups: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
     return entered_analytic(word, groups, r.o0, inv0, t_max.x, live.x) | entered_analytic(word, groups, r.o1, inv1, t_max.y, live.y)
         | entered_analytic(word, groups, r.o2, inv2, t_max.z, live.z) | entered_analytic(word, groups, r.o3, inv3, t_max.w, live.w);
 }
 
-// `mesh_groups` for a lane's four rays.
-fn mesh_groups4(r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
-    return mesh_groups(r.o0, inv0, t_max.x, live.x) | mesh_groups(r.o1, inv1, t_max.y, live.y)
-        | mesh_groups(r.o2, inv2, t_max.z, live.z) | mesh_groups(r.o3, inv3, t_max.w, live.w);
-}
-
 // `entered_meshes` for a lane's four rays: the meshes any of them enters.
 fn entered_meshes4(word: u32, groups: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
     return entered_meshes(word, groups, r.o0, inv0, t_max.x, live.x) | entered_meshes(word, groups, r.o1, inv1, t_max.y, live.y)
         | entered_meshes(word, groups, r.o2, inv2, t_max.z, live.z) | entered_meshes(word, groups, r.o3, inv3, t_max.w, live.w);
-}
-
-// `entered_flat` for a lane's four rays: the entries any of them enters.
-fn entered_flat4(first: u32, n: u32, r: Rays4, inv0: vec3<f32>, inv1: vec3<f32>, inv2: vec3<f32>, inv3: vec3<f32>, t_max: vec4<f32>, live: vec4<bool>) -> u32 {
-    return entered_flat(first, n, r.o0, inv0, t_max.x, live.x) | entered_flat(first, n, r.o1, inv1, t_max.y, live.y)
-        | entered_flat(first, n, r.o2, inv2, t_max.z, live.z) | entered_flat(first, n, r.o3, inv3, t_max.w, live.w);
 }
 
 // A flat scene (FLAT) for the whole row, four rays per lane: each lane tests its rays
@@ -233,7 +221,7 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     // entered group another 1.16x to 1.23x (twenty-first stop).
     var groups = 0u;
     if FLAT_ANALYTIC_GROUPED {
-        groups = analytic_groups4(r, inv0, inv1, inv2, inv3, r.t_max, live);
+        groups = entered_groups4(analytic_group_span(), r, inv0, inv1, inv2, inv3, r.t_max, live);
     }
     var words = words_to_walk(FLAT_ANALYTIC_GROUPED, groups);
     loop {
@@ -272,7 +260,7 @@ fn traverse_flat4(r: Rays4, shadow: bool) -> Trace4 {
     // at a time (as in `traverse_flat1`).
     var mgroups = 0u;
     if FLAT_GROUPED {
-        mgroups = mesh_groups4(r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live);
+        mgroups = entered_groups4(mesh_group_span(), r, inv0, inv1, inv2, inv3, vec4<f32>(a0.hit.t, a1.hit.t, a2.hit.t, a3.hit.t), live);
     }
     var mwords = words_to_walk(FLAT_GROUPED, mgroups);
     loop {
@@ -324,7 +312,7 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     // A word of 32 at a time, as in `traverse_flat4`.
     var groups = 0u;
     if FLAT_ANALYTIC_GROUPED {
-        groups = analytic_groups(o, inv_d, t_max, alive);
+        groups = entered_groups(analytic_group_span(), o, inv_d, t_max, alive);
     }
     var words = words_to_walk(FLAT_ANALYTIC_GROUPED, groups);
     loop {
@@ -358,7 +346,7 @@ fn traverse_flat1(o: vec3<f32>, d: vec3<f32>, t_max: f32, live: bool, shadow: bo
     // 32 at a time (as the analytic objects).
     var mgroups = 0u;
     if FLAT_GROUPED {
-        mgroups = mesh_groups(o, inv_d, a.hit.t, alive);
+        mgroups = entered_groups(mesh_group_span(), o, inv_d, a.hit.t, alive);
     }
     var mwords = words_to_walk(FLAT_GROUPED, mgroups);
     loop {
